@@ -1,0 +1,72 @@
+cmake_minimum_required(VERSION 3.22)
+project(imhap VERSION 0.1.0 DESCRIPTION "Procedural human motion generation" LANGUAGES CXX)
+
+option(IMHAP_BUILD_TESTS "Build the tests" ON)
+option(IMHAP_BUILD_BENCH "Build the benchmarks" ON)
+option(IMHAP_WERROR "Treat warnings as errors" OFF)
+option(IMHAP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+add_library(imhap_warnings INTERFACE)
+target_compile_options(imhap_warnings INTERFACE -Wall -Wextra -Wpedantic $<$<BOOL:${IMHAP_WERROR}>:-Werror>)
+if(IMHAP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(CLI11 REQUIRED)
+
+include(GNUInstallDirs)
+
+# imhap::core — skeleton, body, kinematics, curves, quality checks, generators (std + Eigen only)
+add_library(imhap_core
+  src/core/body.cc src/core/clip.cc src/core/curves.cc src/core/format.cc src/core/kinematics.cc
+  src/core/quality.cc src/core/rom.cc src/core/skeleton.cc
+  src/motion/motion.cc src/motion/params.cc src/motion/sagittal_rig.cc src/motion/squat.cc
+  src/motion/stand_up.cc)
+add_library(imhap::core ALIAS imhap_core)
+target_include_directories(imhap_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(imhap_core PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:imhap_warnings>)
+set_target_properties(imhap_core PROPERTIES EXPORT_NAME core POSITION_INDEPENDENT_CODE ON)
+
+# imhap::io — file formats (JSON clip, body files, BVH)
+add_library(imhap_io src/io/atomic_file.cc src/io/body_json.cc src/io/bvh.cc src/io/clip_json.cc)
+add_library(imhap::io ALIAS imhap_io)
+target_link_libraries(imhap_io PUBLIC imhap_core PRIVATE nlohmann_json::nlohmann_json fmt::fmt $<BUILD_INTERFACE:imhap_warnings>)
+set_target_properties(imhap_io PROPERTIES EXPORT_NAME io POSITION_INDEPENDENT_CODE ON)
+
+# the imhap command
+add_executable(imhap apps/cli/main.cc)
+target_link_libraries(imhap PRIVATE imhap_io CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json imhap_warnings)
+
+install(TARGETS imhap_core imhap_io EXPORT imhapTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS imhap RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/imhap DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT imhapTargets NAMESPACE imhap:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/imhap)
+include(CMakePackageConfigHelpers)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/imhapConfig.cmake
+  "include(CMakeFindDependencyMacro)\nfind_dependency(Eigen3 3.3 NO_MODULE)\n"
+  "include(\${CMAKE_CURRENT_LIST_DIR}/imhapTargets.cmake)\n")
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/imhapConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/imhapConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/imhapConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/imhap)
+
+if(IMHAP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(IMHAP_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,68 @@
+// Body descriptions: the editable form of a skeleton, filled from anthropometric presets
+// (docs/body.md, ../shared/reference/BIOMECH.md §2) and overridable per segment.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "imhap/core/expected.h"
+#include "imhap/core/skeleton.h"
+
+namespace imhap {
+
+// One segment of a body description.
+struct SegmentSpec {
+  double length = 0.0;                   // m, see docs/body.md for what each segment's length spans
+  double mass = 0.0;                     // kg
+  Vec3 com_per_length = Vec3::Zero();    // segment CoM in its joint frame, divided by length
+};
+
+// The editable body: segment lengths and masses plus the few proportions that are not a
+// segment's length. BuildSkeleton validates it and turns it into a Skeleton.
+struct BodyDescription {
+  std::string name;
+  std::string mass_table;                          // which segment-mass table the preset used
+  std::array<SegmentSpec, kJointCount> segments{}; // indexed by Joint (the segment it drives)
+  double sacroiliac_fraction = 0.0;   // sacroiliac height above the root / sacrum length
+  double shoulder_fraction = 0.0;     // shoulder height above vl5 / l5 length
+  double shoulder_half_width = 0.0;   // m, lateral distance of each shoulder from the midline
+  Vec3 hindfoot_direction = Vec3::Zero();  // unit vector ankle -> metatarsophalangeal joint
+  Vec3 heel_per_length = Vec3::Zero();     // heel site in the ankle frame / hindfoot length
+  double ischial_height = 0.0;        // m, hip joint centre above the sitting bones
+  double foot_breadth = 0.0;          // m
+};
+
+// A named anthropometric preset.
+struct BodyPreset {
+  std::string_view name;
+  double stature;          // m
+  double mass;             // kg
+  std::string_view mass_table;
+  std::string_view description;
+};
+
+// The built-in presets: adult-male (default), adult-female, tall-adult, short-adult, child.
+std::span<const BodyPreset> BodyPresets();
+
+// Valid ranges for whole-body values.
+inline constexpr double kMinStature = 0.5, kMaxStature = 2.6;  // m
+inline constexpr double kMinMass = 5.0, kMaxMass = 400.0;      // kg
+
+// Builds the description of a preset, optionally at another stature (m) and mass (kg): lengths
+// scale with stature, masses with mass. Fails on an unknown preset or an out-of-range value.
+Expected<BodyDescription> MakePresetBody(std::string_view preset,
+                                         std::optional<double> stature = std::nullopt,
+                                         std::optional<double> mass = std::nullopt);
+
+// Sets one value by key "<segment>.length" or "<segment>.mass" (m, kg). A segment name without
+// its side prefix ("thigh") sets both sides. Fails naming the key or the value.
+Status SetBodyValue(BodyDescription* body, std::string_view key, double value);
+
+// Validates a description (positive finite lengths, non-negative finite masses, a positive total
+// mass, a stature in range) and builds the runtime skeleton; the error names the bad segment.
+Expected<Skeleton> BuildSkeleton(const BodyDescription& body);
+
+}  // namespace imhap

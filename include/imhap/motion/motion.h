@@ -1,0 +1,39 @@
+// The motion library: every generator by name, with its parameter specs.
+#pragma once
+
+#include <span>
+#include <string_view>
+
+#include "imhap/core/clip.h"
+#include "imhap/motion/params.h"
+
+namespace imhap {
+
+struct GenerateOptions {
+  double fps = 60.0;  // frames per second, [1, 1000]
+};
+inline constexpr double kMinFps = 1.0, kMaxFps = 1000.0;
+
+// A motion generator (the paper's local planner) and what it takes.
+struct MotionInfo {
+  std::string_view name;         // "stand-up"
+  std::string_view summary;      // one line
+  std::string_view keyframes;    // how its keyframes are defined
+  std::span<const ParamSpec> params;
+  // values in spec order, as ResolveParams returns them
+  Expected<Clip> (*generate)(const Skeleton& skeleton, std::span<const double> values,
+                             const GenerateOptions& options);
+};
+
+// Every motion: stand-up, sit-down, squat, rise.
+std::span<const MotionInfo> Motions();
+
+// nullptr when unknown.
+const MotionInfo* FindMotion(std::string_view name);
+
+// Looks up `name`, resolves `settings` against its specs and generates the clip. Fails on an
+// unknown motion (listing the known ones), a bad setting, a bad fps, or impossible geometry.
+Expected<Clip> GenerateMotion(std::string_view name, const Skeleton& skeleton,
+                              std::span<const ParamSetting> settings, const GenerateOptions& options);
+
+}  // namespace imhap

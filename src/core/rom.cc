@@ -1,0 +1,50 @@
+#include "imhap/core/rom.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace imhap {
+namespace {
+
+// the sign turns a pitch (positive turns +Y toward +Z) into the anatomical convention: a thigh
+// swinging forward has a negative pitch, a trunk leaning forward a positive one
+#define IMHAP_BOTH(L, R, sign, lo, hi, movement, source) \
+  {Joint::L, sign, lo, hi, movement, source}, {Joint::R, sign, lo, hi, movement, source}
+constexpr RomLimit kLimits[] = {
+    {Joint::kSacroiliac, 1.0, -5.0, 5.0, "pelvis on sacrum (kept at 0 by every motion)", "assumed"},
+    IMHAP_BOTH(kLHip, kRHip, -1.0, -30.0, 125.0, "flexion", "VA 38 CFR 4.71a (extension 30) / Merck (flexion 125)"),
+    IMHAP_BOTH(kLKnee, kRKnee, 1.0, 0.0, 140.0, "flexion", "VA 38 CFR 4.71a"),
+    IMHAP_BOTH(kLTalocrural, kRTalocrural, -1.0, -50.0, 20.0, "dorsiflexion", "Merck / AAOS (plantarflexion 50, dorsiflexion 20)"),
+    IMHAP_BOTH(kLMetatarsophalangeal, kRMetatarsophalangeal, -1.0, -45.0, 90.0, "toe extension", "assumed (not in BIOMECH.md)"),
+    {Joint::kVl5, 1.0, -30.0, 80.0, "lumbar flexion", "AAOS thoracolumbar"},
+    {Joint::kSkullbase, 1.0, -45.0, 45.0, "cervical flexion", "AAOS"},
+    IMHAP_BOTH(kLShoulder, kRShoulder, -1.0, -50.0, 180.0, "flexion", "Merck (extension 50) / VA (flexion 180)"),
+    IMHAP_BOTH(kLElbow, kRElbow, -1.0, 0.0, 145.0, "flexion", "VA 38 CFR 4.71a"),
+    IMHAP_BOTH(kLRadiocarpal, kRRadiocarpal, -1.0, -70.0, 80.0, "wrist flexion", "VA 38 CFR 4.71a"),
+};
+#undef IMHAP_BOTH
+
+}  // namespace
+
+std::span<const RomLimit> RomLimits() { return kLimits; }
+
+std::optional<RomLimit> FindRomLimit(Joint joint) {
+  for (const RomLimit& limit : kLimits) {
+    if (limit.joint == joint) return limit;
+  }
+  return std::nullopt;
+}
+
+double PitchOf(const Quat& q) {
+  // R = Rz(a) Rx(b) Ry(c) has R(2,1) = sin b
+  const Eigen::Matrix3d r = q.toRotationMatrix();
+  return std::asin(std::clamp(r(2, 1), -1.0, 1.0));
+}
+
+double AnatomicalAngleDegrees(Joint joint, const Quat& local_rotation) {
+  const auto limit = FindRomLimit(joint);
+  const double sign = limit ? limit->sign : 1.0;
+  return RadiansToDegrees(sign * PitchOf(local_rotation));
+}
+
+}  // namespace imhap

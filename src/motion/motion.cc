@@ -1,0 +1,68 @@
+#include "imhap/motion/motion.h"
+
+#include <cmath>
+#include <string>
+
+#include "imhap/core/format.h"
+#include "imhap/motion/squat.h"
+#include "imhap/motion/stand_up.h"
+
+namespace imhap {
+namespace {
+
+Expected<Clip> StandUp(const Skeleton& s, std::span<const double> v, const GenerateOptions& o) {
+  return GenerateStandUp(s, StandUpParams::FromValues(v), o);
+}
+Expected<Clip> SitDown(const Skeleton& s, std::span<const double> v, const GenerateOptions& o) {
+  return GenerateSitDown(s, StandUpParams::FromValues(v), o);
+}
+Expected<Clip> Squat(const Skeleton& s, std::span<const double> v, const GenerateOptions& o) {
+  return GenerateSquat(s, SquatParams::FromValues(v), o);
+}
+Expected<Clip> Rise(const Skeleton& s, std::span<const double> v, const GenerateOptions& o) {
+  return GenerateRise(s, SquatParams::FromValues(v), o);
+}
+
+const MotionInfo kMotions[] = {
+    {"stand-up", "stand up from a chair (paper 4.1)",
+     "K1 seated; K2 trunk forward until the CoM is over the heel; K3 pelvis forward and up until the "
+     "CoM is over the toe; K4 standing",
+     StandUpParams::Specs(), &StandUp},
+    {"sit-down", "sit down on a chair: stand-up reversed frame for frame",
+     "stand-up's keyframes in reverse order: K4 standing ... K1 seated", StandUpParams::Specs(), &SitDown},
+    {"squat", "squat down to a hip height, arms forward for balance (paper 4.2)",
+     "K1 standing; K2 hips at hip_height, trunk and arms solved so the CoM stays over the feet",
+     SquatParams::Specs(), &Squat},
+    {"rise", "rise from a squat: squat reversed frame for frame",
+     "squat's keyframes in reverse order: K2 squatting, K1 standing", SquatParams::Specs(), &Rise},
+};
+
+}  // namespace
+
+std::span<const MotionInfo> Motions() { return kMotions; }
+
+const MotionInfo* FindMotion(std::string_view name) {
+  for (const MotionInfo& m : kMotions) {
+    if (m.name == name) return &m;
+  }
+  return nullptr;
+}
+
+Expected<Clip> GenerateMotion(std::string_view name, const Skeleton& skeleton,
+                              std::span<const ParamSetting> settings, const GenerateOptions& options) {
+  const MotionInfo* motion = FindMotion(name);
+  if (motion == nullptr) {
+    std::string names;
+    for (const MotionInfo& m : kMotions) names += (names.empty() ? "" : ", ") + std::string(m.name);
+    return MakeError(ErrorCode::kNotFound, "unknown motion '" + std::string(name) + "' (motions: " + names + ")");
+  }
+  if (!std::isfinite(options.fps) || options.fps < kMinFps || options.fps > kMaxFps) {
+    return MakeError(ErrorCode::kOutOfRange, "fps = " + FormatNumber(options.fps) + " is outside [" +
+                                                 FormatNumber(kMinFps) + ", " + FormatNumber(kMaxFps) + "]");
+  }
+  auto values = ResolveParams(motion->name, motion->params, settings);
+  if (!values) return values.error();
+  return motion->generate(skeleton, *values, options);
+}
+
+}  // namespace imhap

@@ -1,0 +1,87 @@
+// Private helpers for generators that design a symmetric motion in the sagittal plane: both
+// sides move alike, every joint turns about the lateral axis, feet are planted by leg IK.
+#pragma once
+
+#include <cmath>
+#include <optional>
+#include <string>
+
+#include "imhap/core/clip.h"
+#include "imhap/core/kinematics.h"
+
+namespace imhap::detail {
+
+// (z, y) vector rotated by pitch p (the sagittal part of a rotation about +X)
+inline Vec2 RotatePitch(const Vec2& v, double p) {
+  const double c = std::cos(p), s = std::sin(p);
+  return Vec2(v.y() * s + v.x() * c, v.y() * c - v.x() * s);
+}
+
+// Lengths and rest points of a skeleton, in the sagittal plane, (z, y).
+struct SagittalRig {
+  explicit SagittalRig(const Skeleton& skeleton);
+
+  const Skeleton* skeleton;
+  double thigh, shank, upper_arm, forearm;
+  Vec2 root_to_hip;       // rest offset root -> hip joint centres
+  Vec2 root_to_vl5;
+  Vec2 vl5_to_shoulder;
+  Vec2 ankle_rest;        // world rest position of the ankles
+  double heel_z, ball_z, toe_z;  // along the flat foot, relative to the ankle
+  double hip_standing_height;    // world y of the hips in the rest pose
+  double ischial_height;         // hip joint centre above the sitting bones
+};
+
+// A symmetric sagittal pose described by what the generators control.
+struct SymmetricPose {
+  Vec2 hip = Vec2::Zero();   // (z, y) of the hip joint centres
+  double pelvis_tilt = 0.0;  // rad, root pitch (anterior tilt positive)
+  double lumbar = 0.0;       // rad, vl5 pitch relative to the pelvis (flexion positive)
+  Vec2 ankle = Vec2::Zero(); // (z, y) of the planted ankles
+  double shoulder = 0.0;     // rad, local shoulder pitch (flexion negative)
+  double elbow = 0.0;        // rad, local elbow pitch (flexion negative)
+  double trunk() const { return pelvis_tilt + lumbar; }
+};
+
+// Writes the local pose (head half raised against the lean, feet flat, legs by IK). Returns false when the
+// ankle is out of the leg's reach (the leg is then stretched toward it).
+bool BuildPose(const SagittalRig& rig, const SymmetricPose& symmetric, Pose* pose);
+
+// World (z, y) of the hips when the legs stand on `ankle` with thigh and shank world pitches.
+inline Vec2 HipFromLegAngles(const SagittalRig& rig, const Vec2& ankle, double thigh, double shank) {
+  return ankle + rig.shank * Vec2(std::sin(shank), std::cos(shank)) +
+         rig.thigh * Vec2(std::sin(thigh), std::cos(thigh));
+}
+
+// World (z, y) of the shoulders for a pelvis and trunk.
+Vec2 ShoulderPosition(const SagittalRig& rig, const Vec2& hip, double pelvis_tilt, double lumbar);
+
+// Local shoulder and elbow pitches that put the wrists on the top of the thighs, 55 % of the way
+// from hip to knee (the hands resting on the thighs); out of reach, the arms point at it.
+void RestHandsOnThighs(const SagittalRig& rig, SymmetricPose* symmetric);
+
+// Whole-body CoM of a symmetric pose (m, world).
+Vec3 ComOf(const SagittalRig& rig, const SymmetricPose& symmetric);
+
+// Appends a frame: forward kinematics, CoM, contacts, labels.
+void AppendFrame(Clip* clip, const Pose& pose, double time, std::uint32_t contacts, int motion, int phase);
+
+// The first anatomical range-of-motion violation of a pose, as "<joint> <movement> <angle> deg
+// (allowed [min, max])"; nullopt when every joint is in range.
+std::optional<std::string> RomViolationOf(const Pose& pose);
+
+// Contact bits of both feet flat on the floor.
+std::uint32_t FeetFlatContacts();
+
+// Finds x in [lo, hi] with f(x) = target for an increasing f by bisection (f(lo) <= target <=
+// f(hi) must hold); 60 halvings reach below 1e-15 of the interval.
+template <class F>
+double SolveIncreasing(F&& f, double lo, double hi, double target) {
+  for (int i = 0; i < 60 && hi - lo > 1e-13; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (f(mid) < target ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+}  // namespace imhap::detail

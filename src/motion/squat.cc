@@ -1,0 +1,279 @@
+#include "imhap/motion/squat.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "imhap/core/format.h"
+#include "sagittal_rig.h"
+
+namespace imhap {
+namespace {
+
+using detail::SagittalRig;
+using detail::SymmetricPose;
+
+constexpr std::string_view kEasingChoices[] = {"linear", "ease-in", "ease-out", "ease-in-out"};
+
+constexpr ParamSpec kSpecs[] = {
+    {"hip_height", ParamKind::kNumber, "m", 0.45, 0.10, 1.5,
+     "height of the hip joint centres above the floor at the bottom of the squat"},
+    {"ankle_dorsiflexion", ParamKind::kNumber, "deg", 20.0, 0.0, 20.0,
+     "how far the knees go forward at the bottom, as ankle dorsiflexion (heels down; limit 20)"},
+    {"arm_flexion", ParamKind::kNumber, "deg", 90.0, 0.0, 180.0,
+     "arms raised forward at the bottom, from hanging (0) through horizontal (90); they swing forward to keep the balance"},
+    {"duration", ParamKind::kNumber, "s", 1.5, 0.2, 30.0, "time from K1 to K2"},
+    {"easing", ParamKind::kChoice, "", 0.0, 0.0, 3.0, "timing from K1 to K2 (the paper: linear)", kEasingChoices},
+};
+
+constexpr double kPelvisShare = 0.4;
+constexpr double kHipFlexionLimit = 124.0, kLumbarFlexionLimit = 79.0, kKneeFlexionLimit = 139.5;
+constexpr double kShoulderMin = DegreesToRadians(-50.0), kShoulderMax = DegreesToRadians(180.0);
+
+Error Infeasible(std::string message) { return MakeError(ErrorCode::kInfeasible, "squat: " + std::move(message)); }
+
+// leg angles and trunk lean of a squat frame; the arms are solved from them
+struct SquatKey {
+  double thigh = 0.0;  // rad, world pitch of the thighs
+  double shank = 0.0;  // rad, world pitch of the shanks
+  double lean = 0.0;   // rad, trunk flexion (pelvis tilt + lumbar)
+};
+
+// the pelvis tilts by its share of the lean until the hip flexion limit; the lumbar spine takes
+// the rest
+void SplitLean(double lean, double thigh, SymmetricPose* s) {
+  const double tilt_max = std::max(0.0, DegreesToRadians(kHipFlexionLimit) + thigh);
+  s->pelvis_tilt = std::min(kPelvisShare * lean, tilt_max);
+  s->lumbar = lean - s->pelvis_tilt;
+}
+
+SymmetricPose PoseOf(const SagittalRig& rig, const SquatKey& k, double shoulder) {
+  SymmetricPose s;
+  s.ankle = rig.ankle_rest;
+  const Vec2 knee = s.ankle + rig.shank * Vec2(std::sin(k.shank), std::cos(k.shank));
+  s.hip = knee + rig.thigh * Vec2(std::sin(k.thigh), std::cos(k.thigh));
+  SplitLean(k.lean, k.thigh, &s);
+  s.shoulder = shoulder;
+  return s;
+}
+
+// shoulder pitch that puts the CoM's forward coordinate at `target_z`, nearest `previous`;
+// clamped to the shoulder's range where no angle reaches it
+double SolveArms(const SagittalRig& rig, const SquatKey& k, double target_z, double previous) {
+  const Skeleton& sk = *rig.skeleton;
+  Pose pose;
+  detail::BuildPose(rig, PoseOf(rig, k, 0.0), &pose);
+  ModelPose model;
+  ForwardKinematics(sk, pose, &model);
+  // arms (both sides) as one rigid body hanging from the shoulders
+  double arm_mass = 0.0;
+  Vec3 arm_moment = Vec3::Zero();
+  for (Joint first : {Joint::kLShoulder, Joint::kRShoulder}) {
+    for (int j = Index(first); j < Index(first) + 3; ++j) {
+      arm_mass += sk.segment_mass[j];
+      arm_moment += sk.segment_mass[j] * SegmentCom(sk, model, j);
+    }
+  }
+  const Vec3 com = CenterOfMass(sk, model);
+  if (arm_mass <= 0.0) return 0.0;
+  const Vec3 shoulder = model.joint_positions[Index(Joint::kLShoulder)];
+  const Vec3 c = arm_moment / arm_mass - shoulder;  // arm CoM from the shoulder
+  // rotating the arms by d about X moves their CoM's z to shoulder.z + c.y sin d + c.z cos d
+  const double needed = (target_z * sk.total_mass - (com.z() * sk.total_mass - arm_moment.z())) / arm_mass - shoulder.z();
+  const double radius = std::hypot(c.y(), c.z());
+  const double phase = std::atan2(c.z(), c.y());
+  const double a = std::asin(std::clamp(needed / radius, -1.0, 1.0));
+  double best = 0.0, best_cost = 1e9;
+  for (double candidate : {a - phase, kPi - a - phase}) {
+    const double d = std::remainder(candidate, 2.0 * kPi);
+    const double clamped = std::clamp(d, -kShoulderMax, -kShoulderMin);
+    const double cost = std::abs(clamped - previous) + 10.0 * std::abs(clamped - d);
+    if (cost < best_cost) {
+      best_cost = cost;
+      best = clamped;
+    }
+  }
+  return best;
+}
+
+double ComZ(const SagittalRig& rig, const SquatKey& k, double shoulder) {
+  return detail::ComOf(rig, PoseOf(rig, k, shoulder)).z();
+}
+
+// K2 leg angles for a hip height; error when the legs cannot place the hips there
+Expected<SquatKey> LegsAt(const SagittalRig& rig, double hip_height, double dorsiflexion) {
+  SquatKey k;
+  const double ankle_y = rig.ankle_rest.y();
+  // the knees go forward by the dorsiflexion unless the squat is too shallow for it
+  const double cos_cap = std::clamp((hip_height - rig.thigh - ankle_y) / rig.shank, -1.0, 1.0);
+  k.shank = std::min(dorsiflexion, std::acos(cos_cap));
+  const Vec2 knee = rig.ankle_rest + rig.shank * Vec2(std::sin(k.shank), std::cos(k.shank));
+  const double drop = hip_height - knee.y();
+  if (std::abs(drop) > rig.thigh) {
+    return Infeasible("hip_height = " + FormatNumber(hip_height) + " m cannot be reached by the legs");
+  }
+  // hips behind the knees
+  k.thigh = std::atan2(-std::sqrt(rig.thigh * rig.thigh - drop * drop), drop);
+  return k;
+}
+
+struct Solution {
+  SquatKey bottom;
+  double shoulder_bottom = 0.0;
+  double com_z = 0.0;  // standing CoM, held every frame
+};
+
+Expected<Solution> Solve(const SagittalRig& rig, const SquatParams& p) {
+  Solution out;
+  const double standing = rig.hip_standing_height;
+  if (p.hip_height > standing - 0.01) {
+    return Infeasible("hip_height = " + FormatNumber(p.hip_height) + " m is not below the standing hip height of " +
+                      FormatFixed(standing, 3) + " m; hip_height must be within [lowest balanced, " +
+                      FormatFixed(standing - 0.01, 3) + "] m for this body");
+  }
+  out.com_z = ComZ(rig, SquatKey{}, 0.0);
+  auto legs = LegsAt(rig, p.hip_height, DegreesToRadians(p.ankle_dorsiflexion));
+  if (!legs) return legs.error();
+  SquatKey k = *legs;
+  const double knee_flexion = RadiansToDegrees(k.shank - k.thigh);
+  if (knee_flexion > kKneeFlexionLimit) {
+    return Infeasible("hip_height = " + FormatNumber(p.hip_height) + " m needs knee flexion " +
+                      FormatFixed(knee_flexion, 1) + " deg, beyond the 140 deg limit");
+  }
+  const double tilt_max = std::max(0.0, DegreesToRadians(kHipFlexionLimit) + k.thigh);
+  const double lean_max = std::min(DegreesToRadians(80.0), tilt_max + DegreesToRadians(kLumbarFlexionLimit));
+  // arm_flexion is the arms' elevation in the world: the local shoulder pitch subtracts the lean
+  auto shoulder_for = [&](double lean) { return -DegreesToRadians(p.arm_flexion) - lean; };
+  k.lean = 0.0;
+  const double shoulder = shoulder_for(0.0);
+  if (ComZ(rig, k, shoulder) >= out.com_z) {
+    // balanced without leaning: the arms alone hold the CoM
+    out.shoulder_bottom = SolveArms(rig, k, out.com_z, shoulder);
+  } else {
+    SquatKey most = k;
+    most.lean = lean_max;
+    if (ComZ(rig, most, shoulder_for(lean_max)) < out.com_z) {
+      return Infeasible("hip_height = " + FormatNumber(p.hip_height) +
+                        " m cannot be balanced with the heels down: with the knees forward by ankle_dorsiflexion " +
+                        FormatNumber(p.ankle_dorsiflexion) + " deg, the arms at " + FormatNumber(p.arm_flexion) +
+                        " deg and the trunk leaning " + FormatFixed(RadiansToDegrees(lean_max), 1) +
+                        " deg (the most the hip and lumbar limits allow, at most 80) the centre of mass stays behind its standing position; "
+                        "heel lift is not implemented, so the squat is rejected");
+    }
+    k.lean = detail::SolveIncreasing([&](double x) {
+      SquatKey t = k;
+      t.lean = x;
+      return ComZ(rig, t, shoulder_for(x));
+    }, 0.0, lean_max, out.com_z);
+    out.shoulder_bottom = shoulder_for(k.lean);
+  }
+  out.bottom = k;
+  Pose pose;
+  detail::BuildPose(rig, PoseOf(rig, k, out.shoulder_bottom), &pose);
+  if (auto violation = detail::RomViolationOf(pose)) {
+    return Infeasible("K2 at hip_height " + FormatNumber(p.hip_height) + " m needs " + *violation);
+  }
+  return out;
+}
+
+// lowest hip height that Solve accepts, by bisection (for messages)
+double LowestHipHeight(const SagittalRig& rig, SquatParams p) {
+  double lo = 0.05, hi = rig.hip_standing_height - 0.01;
+  p.hip_height = hi;
+  if (!Solve(rig, p)) return hi;
+  for (int i = 0; i < 30; ++i) {
+    p.hip_height = 0.5 * (lo + hi);
+    (Solve(rig, p) ? hi : lo) = p.hip_height;
+  }
+  return hi;
+}
+
+}  // namespace
+
+std::span<const ParamSpec> SquatParams::Specs() { return kSpecs; }
+
+SquatParams SquatParams::FromValues(std::span<const double> v) {
+  SquatParams p;
+  p.hip_height = v[0];
+  p.ankle_dorsiflexion = v[1];
+  p.arm_flexion = v[2];
+  p.duration = v[3];
+  p.easing = static_cast<Easing>(int(v[4]));
+  return p;
+}
+
+std::vector<double> SquatParams::ToValues() const {
+  return {hip_height, ankle_dorsiflexion, arm_flexion, duration, double(int(easing))};
+}
+
+Expected<Clip> GenerateSquat(const Skeleton& skeleton, const SquatParams& params, const GenerateOptions& options) {
+  const std::vector<double> values = params.ToValues();
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    const ParamSpec& spec = kSpecs[i];
+    if (!(values[i] >= spec.min_value && values[i] <= spec.max_value)) {
+      return MakeError(ErrorCode::kOutOfRange, "squat: " + std::string(spec.name) + " = " +
+                                                   FormatParamValue(spec, values[i]) + " is outside " + DescribeRange(spec));
+    }
+  }
+  const SagittalRig rig(skeleton);
+  auto solved = Solve(rig, params);
+  if (!solved) {
+    Error e = solved.error();
+    const double lowest = LowestHipHeight(rig, params);
+    e.message += "; for this body hip_height must be within [" + FormatFixed(lowest, 3) + ", " +
+                 FormatFixed(rig.hip_standing_height - 0.01, 3) + "] m";
+    return e;
+  }
+  const Solution& solution = *solved;
+
+  Clip clip;
+  clip.fps = options.fps;
+  clip.skeleton = skeleton;
+  const int n = FrameIntervals(params.duration, options.fps);
+  clip.frames.reserve(n + 1);
+  MotionRecord record;
+  record.motion = "squat";
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    record.parameters.push_back({std::string(kSpecs[i].name), values[i], std::string(kSpecs[i].unit),
+                                 kSpecs[i].kind == ParamKind::kChoice ? FormatParamValue(kSpecs[i], values[i]) : ""});
+  }
+  record.phases = {"K1-K2"};
+  record.first_frame = 0;
+  record.last_frame = n;
+  record.quasi_static = true;
+  record.notes.push_back("heels down (heel lift is not implemented)");
+  clip.motions.push_back(record);
+  clip.keyframes.push_back({0, "K1", 0});
+  clip.keyframes.push_back({n, "K2", 0});
+
+  const std::uint32_t feet = detail::FeetFlatContacts();
+  Pose pose;
+  double shoulder = 0.0;
+  const double hip_z0 = rig.ankle_rest.x();
+  const double hip_z1 = detail::HipFromLegAngles(rig, rig.ankle_rest, solution.bottom.thigh, solution.bottom.shank).x();
+  for (int i = 0; i <= n; ++i) {
+    const double t = Ease(params.easing, double(i) / n);
+    SquatKey k;
+    k.thigh = t * solution.bottom.thigh;
+    k.shank = t * solution.bottom.shank;
+    // the trunk leans in step with the hips' backward travel, which the arms alone cannot offset
+    const double hip_z = detail::HipFromLegAngles(rig, rig.ankle_rest, k.thigh, k.shank).x();
+    k.lean = solution.bottom.lean * std::clamp((hip_z - hip_z0) / (hip_z1 - hip_z0), 0.0, 1.0);
+    // the arms hold the CoM at its standing position; the last frame uses the solved bottom
+    shoulder = i == n ? solution.shoulder_bottom : i == 0 ? 0.0 : SolveArms(rig, k, solution.com_z, shoulder);
+    detail::BuildPose(rig, PoseOf(rig, k, shoulder), &pose);
+    detail::AppendFrame(&clip, pose, i / options.fps, feet, 0, 0);
+  }
+  return clip;
+}
+
+Expected<Clip> GenerateRise(const Skeleton& skeleton, const SquatParams& params, const GenerateOptions& options) {
+  auto down = GenerateSquat(skeleton, params, options);
+  if (!down) {
+    Error e = down.error();
+    if (e.message.rfind("squat:", 0) == 0) e.message = "rise:" + e.message.substr(6);
+    return e;
+  }
+  return ReverseClip(*down, "rise");
+}
+
+}  // namespace imhap

@@ -1,0 +1,351 @@
+#include "imhap/motion/stand_up.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "imhap/core/format.h"
+#include "sagittal_rig.h"
+
+namespace imhap {
+namespace {
+
+using detail::SagittalRig;
+using detail::SymmetricPose;
+
+constexpr std::string_view kEasingChoices[] = {"linear", "ease-in", "ease-out", "ease-in-out"};
+
+constexpr ParamSpec kSpecs[] = {
+    {"chair_height", ParamKind::kNumber, "m", 0.45, 0.15, 1.2, "height of the seat surface above the floor"},
+    {"sitting_depth", ParamKind::kNumber, "m", 0.12, 0.02, 0.5,
+     "how far the hip joint centres sit behind the seat's front edge"},
+    {"shank_angle", ParamKind::kNumber, "deg", 5.0, -15.0, 20.0,
+     "tilt of the shins from vertical when seated; positive puts the ankles behind the knees"},
+    {"pelvis_advance", ParamKind::kNumber, "m", 0.05, 0.0, 0.3,
+     "how far the pelvis slides forward on the seat from K1 to K2"},
+    {"k2_com_target", ParamKind::kNumber, "", 0.0, 0.0, 1.0,
+     "where along the foot the CoM projection is at K2: 0 heel (the paper), 1 toe tip"},
+    {"k3_com_target", ParamKind::kNumber, "", 0.73, 0.0, 1.0,
+     "where along the foot the CoM projection is at K3: 0.73 is the ball of the foot (the paper's toe)"},
+    {"duration", ParamKind::kNumber, "s", 2.0, 0.3, 30.0, "time from K1 to K4"},
+    {"easing", ParamKind::kChoice, "", 0.0, 0.0, 3.0, "timing within each phase (the paper: linear)",
+     kEasingChoices},
+};
+
+// the trunk's forward flexion is shared between pelvis tilt and lumbar flexion
+constexpr double kPelvisShare = 0.4;
+// phase boundaries as fractions of the duration: K1->K2, K2->K3, K3->K4
+constexpr std::array<double, 4> kKeyTimes = {0.0, 0.3, 0.6, 1.0};
+// steepest thigh slope, from horizontal, that still counts as sitting
+constexpr double kMaxThighSlope = DegreesToRadians(45.0);
+// hip flexion and lumbar flexion limits kept with a margin (degrees)
+constexpr double kHipFlexionLimit = 124.0, kLumbarFlexionLimit = 79.0;
+constexpr double kDorsiflexionLimit = 19.9;
+// trunk lean beyond which K2 slides the pelvis further instead of leaning more
+constexpr double kComfortableLean = DegreesToRadians(60.0);
+
+struct Solution {
+  std::array<SymmetricPose, 4> keys;
+  double edge_z = 0.0;
+  double k2_target_z = 0.0, k3_target_z = 0.0;
+  std::vector<std::string> notes;
+};
+
+void SetLean(SymmetricPose* s, double lean) {
+  s->pelvis_tilt = kPelvisShare * lean;
+  s->lumbar = (1.0 - kPelvisShare) * lean;
+}
+
+// largest trunk lean the hip and lumbar limits allow with the thighs as they are at `s`
+double MaxLean(const SagittalRig& rig, const SymmetricPose& s) {
+  const TwoLinkSolution leg = SolveTwoLink(s.hip, s.ankle, rig.thigh, rig.shank, true);
+  const double hip_from_thigh = RadiansToDegrees(-leg.upper_pitch);  // hip flexion with no tilt
+  const double by_hip = (kHipFlexionLimit - hip_from_thigh) / kPelvisShare;
+  const double by_lumbar = kLumbarFlexionLimit / (1.0 - kPelvisShare);
+  return DegreesToRadians(std::clamp(std::min(by_hip, by_lumbar), 0.0, 89.0));
+}
+
+double ComZ(const SagittalRig& rig, SymmetricPose s, double lean) {
+  SetLean(&s, lean);
+  detail::RestHandsOnThighs(rig, &s);
+  return detail::ComOf(rig, s).z();
+}
+
+Error Infeasible(std::string message) { return MakeError(ErrorCode::kInfeasible, "stand-up: " + std::move(message)); }
+
+Expected<Solution> Solve(const SagittalRig& rig, const StandUpParams& p) {
+  Solution out;
+  const Vec2 ankle(0.0, rig.ankle_rest.y());
+  const double foot = rig.toe_z - rig.heel_z;
+  out.k2_target_z = rig.heel_z + p.k2_com_target * foot;
+  out.k3_target_z = rig.heel_z + p.k3_com_target * foot;
+
+  // K1: seated
+  const double shank_angle = DegreesToRadians(p.shank_angle);
+  const Vec2 knee = ankle + rig.shank * Vec2(std::sin(shank_angle), std::cos(shank_angle));
+  const double hip_y = p.chair_height + rig.ischial_height;
+  const double rise = knee.y() - hip_y;
+  if (std::abs(rise) > rig.thigh * std::sin(kMaxThighSlope)) {
+    const double lo = knee.y() - rig.thigh * std::sin(kMaxThighSlope) - rig.ischial_height;
+    const double hi = knee.y() + rig.thigh * std::sin(kMaxThighSlope) - rig.ischial_height;
+    return Infeasible("chair_height = " + FormatNumber(p.chair_height) + " m is too " +
+                      (rise < 0 ? "high" : "low") + " for this body: the seated thighs would slope " +
+                      FormatFixed(RadiansToDegrees(std::asin(std::min(1.0, std::abs(rise) / rig.thigh))), 0) +
+                      " deg (at most 45); with shank_angle " + FormatNumber(p.shank_angle) +
+                      " deg chair_height must be within [" + FormatFixed(lo, 3) + ", " + FormatFixed(hi, 3) + "] m");
+  }
+  const Vec2 hip1(knee.x() - std::sqrt(rig.thigh * rig.thigh - rise * rise), hip_y);
+  out.edge_z = hip1.x() + p.sitting_depth;
+  const double max_depth = knee.x() - 0.15 * rig.thigh - hip1.x();
+  if (p.sitting_depth > max_depth) {
+    return Infeasible("sitting_depth = " + FormatNumber(p.sitting_depth) +
+                      " m puts the seat's front edge under the knees (the thighs must reach past it); "
+                      "for this body and chair sitting_depth must be within [0.02, " + FormatFixed(max_depth, 3) + "] m");
+  }
+  if (p.pelvis_advance > p.sitting_depth - 0.02 + 1e-12) {
+    return Infeasible("pelvis_advance = " + FormatNumber(p.pelvis_advance) +
+                      " m would slide the pelvis off the seat (sitting_depth " + FormatNumber(p.sitting_depth) +
+                      " m); pelvis_advance must be within [0, " + FormatFixed(std::max(0.0, p.sitting_depth - 0.02), 3) + "] m");
+  }
+  SymmetricPose& k1 = out.keys[0];
+  k1.hip = hip1;
+  k1.ankle = ankle;
+  detail::RestHandsOnThighs(rig, &k1);
+
+  // K2: pelvis slides forward, trunk flexes until the CoM is over the K2 target
+  SymmetricPose k2 = k1;
+  k2.hip = hip1 + Vec2(p.pelvis_advance, 0.0);
+  const double lean_max2 = MaxLean(rig, k2);
+  const double upright = ComZ(rig, k2, 0.0);
+  if (upright > out.k2_target_z) {
+    return Infeasible("k2_com_target = " + FormatNumber(p.k2_com_target) +
+                      ": the centre of mass is already " + FormatFixed(upright - out.k2_target_z, 3) +
+                      " m ahead of it with the trunk upright; raise k2_com_target or lower pelvis_advance");
+  }
+  // the trunk leans up to a comfortable limit; where that is not enough the pelvis slides further
+  const double lean_cap2 = std::min(lean_max2, kComfortableLean);
+  double lean2 = lean_cap2;
+  if (ComZ(rig, k2, lean_cap2) >= out.k2_target_z) {
+    lean2 = detail::SolveIncreasing([&](double x) { return ComZ(rig, k2, x); }, 0.0, lean_cap2, out.k2_target_z);
+  } else {
+    auto slid = [&](double a) {
+      SymmetricPose k = k2;
+      k.hip = hip1 + Vec2(a, 0.0);
+      return k;
+    };
+    // slide at most to the seat's edge and until the ankles reach their dorsiflexion limit
+    auto dorsiflexion = [&](double a) {
+      const Vec2 hip = hip1 + Vec2(a, 0.0);
+      return RadiansToDegrees(SolveTwoLink(hip, ankle, rig.thigh, rig.shank, true).lower_pitch);
+    };
+    double slide_max = p.sitting_depth - 0.02;
+    if (dorsiflexion(slide_max) > kDorsiflexionLimit) {
+      slide_max = detail::SolveIncreasing(dorsiflexion, p.pelvis_advance, slide_max, kDorsiflexionLimit);
+    }
+    if (ComZ(rig, slid(slide_max), lean_cap2) >= out.k2_target_z) {
+      const double advance = detail::SolveIncreasing([&](double a) { return ComZ(rig, slid(a), lean_cap2); },
+                                                     p.pelvis_advance, slide_max, out.k2_target_z);
+      k2 = slid(advance);
+      out.notes.push_back("K2: leaning the trunk " + FormatFixed(RadiansToDegrees(lean_cap2), 0) +
+                          " deg was not enough; the pelvis slid " + FormatFixed(advance, 3) +
+                          " m instead of pelvis_advance " + FormatNumber(p.pelvis_advance) + " m");
+    } else {
+      // last resort: at the furthest slide, lean up to the joints' limits
+      k2 = slid(slide_max);
+      const double lean_max = MaxLean(rig, k2);
+      const double leaning = ComZ(rig, k2, lean_max);
+      if (leaning < out.k2_target_z) {
+        return Infeasible("the centre of mass cannot reach the K2 target (k2_com_target = " + FormatNumber(p.k2_com_target) +
+                          "): with the trunk leaning " + FormatFixed(RadiansToDegrees(lean_max), 1) +
+                          " deg (the most the hip and lumbar limits allow) and the pelvis slid " + FormatFixed(slide_max, 3) +
+                          " m it stays " + FormatFixed(out.k2_target_z - leaning, 3) +
+                          " m behind; raise chair_height or shank_angle (feet further back), or lower sitting_depth or the pelvis mass");
+      }
+      lean2 = detail::SolveIncreasing([&](double x) { return ComZ(rig, k2, x); }, lean_cap2, lean_max, out.k2_target_z);
+      out.notes.push_back("K2: the pelvis slid " + FormatFixed(slide_max, 3) + " m and the trunk leaned " +
+                          FormatFixed(RadiansToDegrees(lean2), 1) + " deg to bring the CoM over the target");
+    }
+  }
+  SetLean(&k2, lean2);
+  detail::RestHandsOnThighs(rig, &k2);
+  out.keys[1] = k2;
+
+  // K3: the pelvis moves forward and up, the thighs turning up about the knees (the shins keep
+  // their K2 tilt, so the ankles do not dorsiflex further), until the CoM is over the K3 target
+  const Vec2 hip4(ankle.x(), rig.hip_standing_height);
+  constexpr double kMaxTravel = 0.95;
+  const TwoLinkSolution legs2 = SolveTwoLink(k2.hip, k2.ankle, rig.thigh, rig.shank, true);
+  auto at_travel = [&](double s) {
+    SymmetricPose k = k2;
+    k.hip = detail::HipFromLegAngles(rig, ankle, (1.0 - s) * legs2.upper_pitch, legs2.lower_pitch);
+    return k;
+  };
+  if (out.k3_target_z <= out.k2_target_z) {
+    return Infeasible("k3_com_target = " + FormatNumber(p.k3_com_target) + " must lie ahead of k2_com_target = " +
+                      FormatNumber(p.k2_com_target) + ": the CoM moves forward from K2 to K3");
+  }
+  const double max_travel = kMaxTravel;
+  SymmetricPose k3;
+  if (ComZ(rig, at_travel(max_travel), lean2) >= out.k3_target_z) {
+    const double s = detail::SolveIncreasing(
+        [&](double x) { return ComZ(rig, at_travel(x), lean2); }, 0.0, max_travel, out.k3_target_z);
+    k3 = at_travel(s);
+    SetLean(&k3, lean2);
+  } else {
+    k3 = at_travel(max_travel);
+    const double lean_max3 = MaxLean(rig, k3);
+    const double leaning3 = ComZ(rig, k3, lean_max3);
+    if (leaning3 < out.k3_target_z) {
+      // the ball-to-toe fraction this body can reach, for the message
+      const double reachable = (leaning3 - rig.heel_z) / foot;
+      return Infeasible("the centre of mass cannot reach the K3 target (k3_com_target = " + FormatNumber(p.k3_com_target) +
+                        "): even with the pelvis nearly up and the trunk leaning " +
+                        FormatFixed(RadiansToDegrees(lean_max3), 1) + " deg it stays " +
+                        FormatFixed(out.k3_target_z - leaning3, 3) + " m behind; k3_com_target must be within (" +
+                        FormatFixed(p.k2_com_target, 2) + ", " + FormatFixed(std::max(0.0, reachable - 0.005), 2) + "] for this body");
+    }
+    const double lean3 = detail::SolveIncreasing([&](double x) { return ComZ(rig, k3, x); }, lean2, lean_max3, out.k3_target_z);
+    SetLean(&k3, lean3);
+    out.notes.push_back("K3: the pelvis path alone did not bring the CoM to the target; the trunk flexed further to " +
+                        FormatFixed(RadiansToDegrees(lean3), 1) + " deg");
+  }
+  detail::RestHandsOnThighs(rig, &k3);
+  out.keys[2] = k3;
+
+  // K4: standing, arms down
+  SymmetricPose k4;
+  k4.hip = hip4;
+  k4.ankle = ankle;
+  out.keys[3] = k4;
+
+  // every keyframe must respect the joints' ranges of motion
+  const char* names[] = {"K1", "K2", "K3", "K4"};
+  for (int k = 0; k < 4; ++k) {
+    Pose pose;
+    detail::BuildPose(rig, out.keys[k], &pose);
+    if (auto violation = detail::RomViolationOf(pose)) {
+      return Infeasible(std::string(names[k]) + " needs " + *violation +
+                        "; change shank_angle, chair_height or pelvis_advance");
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::span<const ParamSpec> StandUpParams::Specs() { return kSpecs; }
+
+StandUpParams StandUpParams::FromValues(std::span<const double> v) {
+  StandUpParams p;
+  p.chair_height = v[0];
+  p.sitting_depth = v[1];
+  p.shank_angle = v[2];
+  p.pelvis_advance = v[3];
+  p.k2_com_target = v[4];
+  p.k3_com_target = v[5];
+  p.duration = v[6];
+  p.easing = static_cast<Easing>(int(v[7]));
+  return p;
+}
+
+std::vector<double> StandUpParams::ToValues() const {
+  return {chair_height, sitting_depth, shank_angle, pelvis_advance, k2_com_target,
+          k3_com_target, duration, double(int(easing))};
+}
+
+Expected<Clip> GenerateStandUp(const Skeleton& skeleton, const StandUpParams& params,
+                               const GenerateOptions& options) {
+  // static ranges first, so a typed API call gets the same messages as the command line
+  const std::vector<double> values = params.ToValues();
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    const ParamSpec& spec = kSpecs[i];
+    if (!(values[i] >= spec.min_value && values[i] <= spec.max_value)) {
+      return MakeError(ErrorCode::kOutOfRange, "stand-up: " + std::string(spec.name) + " = " +
+                                                   FormatParamValue(spec, values[i]) + " is outside " + DescribeRange(spec));
+    }
+  }
+  const SagittalRig rig(skeleton);
+  auto solved = Solve(rig, params);
+  if (!solved) return solved.error();
+  const Solution& solution = *solved;
+
+  Clip clip;
+  clip.fps = options.fps;
+  clip.skeleton = skeleton;
+  const int n = std::max(3, FrameIntervals(params.duration, options.fps));
+  std::array<int, 4> key_frames{};
+  for (int k = 0; k < 4; ++k) key_frames[k] = int(std::lround(kKeyTimes[k] * n));
+  clip.frames.reserve(n + 1);
+
+  MotionRecord record;
+  record.motion = "stand-up";
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    record.parameters.push_back({std::string(kSpecs[i].name), values[i], std::string(kSpecs[i].unit),
+                                 kSpecs[i].kind == ParamKind::kChoice ? FormatParamValue(kSpecs[i], values[i]) : ""});
+  }
+  record.phases = {"K1-K2", "K2-K3", "K3-K4"};
+  record.first_frame = 0;
+  record.last_frame = n;
+  record.quasi_static = true;
+  record.notes = solution.notes;
+  const double foot_x = 0.0;  // both feet are symmetric about x = 0
+  record.com_targets.push_back({"K2", key_frames[1], Vec3(foot_x, 0.0, solution.k2_target_z),
+                                "k2_com_target " + FormatNumber(params.k2_com_target) + " along the foot"});
+  record.com_targets.push_back({"K3", key_frames[2], Vec3(foot_x, 0.0, solution.k3_target_z),
+                                "k3_com_target " + FormatNumber(params.k3_com_target) + " along the foot"});
+  clip.motions.push_back(record);
+  for (int k = 0; k < 4; ++k) clip.keyframes.push_back({key_frames[k], "K" + std::to_string(k + 1), 0});
+  Chair chair;
+  chair.seat_front = Vec3(0.0, params.chair_height, solution.edge_z);
+  chair.depth = std::max(0.40, params.sitting_depth + 0.15);
+  chair.width = 0.45;
+  clip.chairs.push_back(chair);
+
+  const std::uint32_t feet = detail::FeetFlatContacts();
+  const std::uint32_t seated = feet | ContactBit(Site::kLIschialTuberosity) | ContactBit(Site::kRIschialTuberosity);
+  Pose pose;
+  for (int i = 0; i <= n; ++i) {
+    int phase = 0;
+    while (phase < 2 && i >= key_frames[phase + 1]) ++phase;
+    const SymmetricPose& a = solution.keys[phase];
+    const SymmetricPose& b = solution.keys[phase + 1];
+    const double t = Ease(params.easing, double(i - key_frames[phase]) / (key_frames[phase + 1] - key_frames[phase]));
+    SymmetricPose s = a;
+    if (phase == 0) {
+      // on the seat: the hips slide along it
+      s.hip = a.hip + t * (b.hip - a.hip);
+    } else {
+      // off the seat: leg angles interpolate, so knee flexion and dorsiflexion stay between
+      // their keyframe values
+      const TwoLinkSolution la = SolveTwoLink(a.hip, a.ankle, rig.thigh, rig.shank, true);
+      const TwoLinkSolution lb = SolveTwoLink(b.hip, b.ankle, rig.thigh, rig.shank, true);
+      s.hip = detail::HipFromLegAngles(rig, a.ankle, Lerp(la.upper_pitch, lb.upper_pitch, t),
+                                       Lerp(la.lower_pitch, lb.lower_pitch, t));
+    }
+    s.pelvis_tilt = Lerp(a.pelvis_tilt, b.pelvis_tilt, t);
+    s.lumbar = Lerp(a.lumbar, b.lumbar, t);
+    if (phase < 2) {
+      detail::RestHandsOnThighs(rig, &s);
+    } else {
+      s.shoulder = Lerp(a.shoulder, b.shoulder, t);
+      s.elbow = Lerp(a.elbow, b.elbow, t);
+    }
+    detail::BuildPose(rig, s, &pose);
+    // the sitting bones touch the seat until the pelvis lifts off at K2
+    detail::AppendFrame(&clip, pose, i / options.fps, i <= key_frames[1] ? seated : feet, 0, i == n ? 2 : phase);
+  }
+  return clip;
+}
+
+Expected<Clip> GenerateSitDown(const Skeleton& skeleton, const StandUpParams& params,
+                               const GenerateOptions& options) {
+  auto up = GenerateStandUp(skeleton, params, options);
+  if (!up) {
+    Error e = up.error();
+    if (e.message.rfind("stand-up:", 0) == 0) e.message = "sit-down:" + e.message.substr(9);
+    return e;
+  }
+  return ReverseClip(*up, "sit-down");
+}
+
+}  // namespace imhap
