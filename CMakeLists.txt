@@ -15,7 +15,9 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 add_library(imhap_warnings INTERFACE)
-target_compile_options(imhap_warnings INTERFACE -Wall -Wextra -Wpedantic $<$<BOOL:${IMHAP_WERROR}>:-Werror>)
+target_compile_options(imhap_warnings INTERFACE -Wall -Wextra -Wpedantic $<$<BOOL:${IMHAP_WERROR}>:-Werror>
+  # GCC 12 reports a false -Wrestrict inside std::string's operator+ (GCC bug 105329)
+  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>)
 if(IMHAP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

@@ -1,1 +1,347 @@
-int main(){}
+// The imhap command: list bodies and motions, generate clips, check them, run the demo.
+//
+// Exit codes: 0 success, 1 a quality check failed (imhap check), 2 bad input or a failed write.
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include "imhap/core/body.h"
+#include "imhap/core/format.h"
+#include "imhap/core/quality.h"
+#include "imhap/io/atomic_file.h"
+#include "imhap/io/body_json.h"
+#include "imhap/io/bvh.h"
+#include "imhap/io/clip_json.h"
+#include "imhap/motion/motion.h"
+
+namespace {
+
+using Json = nlohmann::ordered_json;
+using namespace imhap;
+
+constexpr int kExitCheckFailed = 1;
+constexpr int kExitBadInput = 2;
+
+int Fail(const std::string& message) {
+  std::fprintf(stderr, "imhap: error: %s\n", message.c_str());
+  return kExitBadInput;
+}
+
+bool EndsWith(const std::string& s, std::string_view suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+// options shared by commands that build a body
+struct BodyOptions {
+  std::string body = "adult-male";
+  std::optional<double> stature;
+  std::optional<double> mass;
+};
+
+void AddBodyOptions(CLI::App* app, BodyOptions* options) {
+  app->add_option("--body", options->body, "body preset name or body file (.json)")->capture_default_str();
+  app->add_option("--stature", options->stature, "stature in metres (rescales the body)");
+  app->add_option("--mass", options->mass, "body mass in kilograms (rescales the segment masses)");
+}
+
+// builds the skeleton from a preset or file, --stature/--mass, and body.* settings
+Expected<Skeleton> ResolveBody(const BodyOptions& options, const std::vector<ParamSetting>& body_settings) {
+  Expected<BodyDescription> body = MakeError(ErrorCode::kNotFound, "");
+  const bool is_file = EndsWith(options.body, ".json") || options.body.find('/') != std::string::npos;
+  if (is_file) {
+    body = LoadBodyFile(options.body);
+    if (!body) return body.error();
+    Status scaled = ScaleBody(&*body, options.stature, options.mass);
+    if (!scaled) return scaled.error();
+  } else {
+    body = MakePresetBody(options.body, options.stature, options.mass);
+    if (!body) return body.error();
+  }
+  for (const ParamSetting& s : body_settings) {
+    const std::string key = s.name.substr(5);  // after "body."
+    char* end = nullptr;
+    const double value = std::strtod(s.value.c_str(), &end);
+    if (s.value.empty() || end != s.value.c_str() + s.value.size()) {
+      return MakeError(ErrorCode::kInvalidArgument, s.name + " = '" + s.value + "' is not a number");
+    }
+    Status status = SetBodyValue(&*body, key, value);
+    if (!status) return status.error();
+  }
+  return BuildSkeleton(*body);
+}
+
+// splits --set values into body.* and motion settings
+Expected<std::pair<std::vector<ParamSetting>, std::vector<ParamSetting>>> SplitSettings(
+    const std::vector<std::string>& sets) {
+  std::vector<ParamSetting> body, motion;
+  for (const std::string& text : sets) {
+    auto setting = ParseSetting(text);
+    if (!setting) return setting.error();
+    (setting->name.rfind("body.", 0) == 0 ? body : motion).push_back(*setting);
+  }
+  return std::pair{body, motion};
+}
+
+enum class OutputFormat { kBvh, kJson };
+
+Expected<OutputFormat> FormatOf(const std::string& path) {
+  if (EndsWith(path, ".bvh")) return OutputFormat::kBvh;
+  if (EndsWith(path, ".json")) return OutputFormat::kJson;
+  return MakeError(ErrorCode::kInvalidArgument,
+                   "-o " + path + ": unsupported output format (supported: .bvh, .json)");
+}
+
+Expected<BvhUnits> ParseBvhUnits(const std::string& text) {
+  if (text == "cm") return BvhUnits::kCentimetres;
+  if (text == "m") return BvhUnits::kMetres;
+  return MakeError(ErrorCode::kInvalidArgument, "--bvh-units " + text + ": expected cm or m");
+}
+
+Status WriteClip(const Clip& clip, const std::string& path, BvhUnits units) {
+  auto format = FormatOf(path);
+  if (!format) return format.error();
+  const std::string text = *format == OutputFormat::kBvh ? ClipToBvh(clip, {units}) : ClipToJson(clip);
+  return WriteFileAtomically(path, text);
+}
+
+// --- bodies ---------------------------------------------------------------------------------
+int RunBodies(bool json) {
+  Json list = Json::array();
+  for (const BodyPreset& p : BodyPresets()) {
+    list.push_back(Json{{"name", p.name}, {"stature", p.stature}, {"mass", p.mass},
+                        {"mass_table", p.mass_table}, {"description", p.description}});
+  }
+  if (json) {
+    std::printf("%s\n", list.dump(2).c_str());
+    return 0;
+  }
+  std::printf("%-14s %8s %8s  %s\n", "body", "stature", "mass", "description");
+  for (const BodyPreset& p : BodyPresets()) {
+    std::printf("%-14s %6.2f m %5.1f kg  %s (%s)\n", std::string(p.name).c_str(), p.stature, p.mass,
+                std::string(p.description).c_str(), std::string(p.mass_table).c_str());
+  }
+  return 0;
+}
+
+// --- motions --------------------------------------------------------------------------------
+Json MotionsJson() {
+  Json list = Json::array();
+  for (const MotionInfo& m : Motions()) {
+    Json params = Json::array();
+    for (const ParamSpec& p : m.params) {
+      Json jp;
+      jp["name"] = p.name;
+      jp["type"] = p.kind == ParamKind::kNumber    ? "number"
+                   : p.kind == ParamKind::kInteger ? "integer"
+                   : p.kind == ParamKind::kBoolean ? "boolean"
+                                                   : "choice";
+      jp["unit"] = p.unit;
+      if (p.kind == ParamKind::kChoice) {
+        jp["default"] = FormatParamValue(p, p.default_value);
+        jp["choices"] = std::vector<std::string>(p.choices.begin(), p.choices.end());
+      } else if (p.kind == ParamKind::kBoolean) {
+        jp["default"] = p.default_value != 0.0;
+      } else {
+        jp["default"] = p.default_value;
+        jp["min"] = p.min_value;
+        jp["max"] = p.max_value;
+      }
+      jp["description"] = p.description;
+      params.push_back(jp);
+    }
+    list.push_back(Json{{"name", m.name}, {"summary", m.summary}, {"keyframes", m.keyframes}, {"parameters", params}});
+  }
+  return list;
+}
+
+int RunMotions(bool json) {
+  if (json) {
+    std::printf("%s\n", MotionsJson().dump(2).c_str());
+    return 0;
+  }
+  for (const MotionInfo& m : Motions()) {
+    std::printf("%s: %s\n  keyframes: %s\n", std::string(m.name).c_str(), std::string(m.summary).c_str(),
+                std::string(m.keyframes).c_str());
+    for (const ParamSpec& p : m.params) {
+      std::printf("  %-18s default %-8s %-28s %s\n", std::string(p.name).c_str(),
+                  FormatParamValue(p, p.default_value).c_str(), DescribeRange(p).c_str(),
+                  std::string(p.description).c_str());
+    }
+  }
+  return 0;
+}
+
+// --- generate -------------------------------------------------------------------------------
+struct GenerateArgs {
+  std::string motion;
+  std::vector<std::string> sets;
+  std::string output;
+  double fps = 60.0;
+  std::string bvh_units = "cm";
+  BodyOptions body;
+};
+
+int RunGenerate(const GenerateArgs& args) {
+  auto units = ParseBvhUnits(args.bvh_units);
+  if (!units) return Fail(units.error().message);
+  if (auto format = FormatOf(args.output); !format) return Fail(format.error().message);
+  auto split = SplitSettings(args.sets);
+  if (!split) return Fail(split.error().message);
+  auto skeleton = ResolveBody(args.body, split->first);
+  if (!skeleton) return Fail(skeleton.error().message);
+  const auto start = std::chrono::steady_clock::now();
+  auto clip = GenerateMotion(args.motion, *skeleton, split->second, GenerateOptions{args.fps});
+  const double micros = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+  if (!clip) return Fail(clip.error().message);
+  if (Status written = WriteClip(*clip, args.output, *units); !written) return Fail(written.error().message);
+  std::printf("wrote %s: %s, %zu frames, %.3f s at %g fps, generated in %.0f us\n", args.output.c_str(),
+              args.motion.c_str(), clip->frames.size(), clip->duration(), clip->fps, micros);
+  for (const MotionRecord& m : clip->motions) {
+    for (const std::string& note : m.notes) std::printf("note: %s\n", note.c_str());
+  }
+  return 0;
+}
+
+// --- check ----------------------------------------------------------------------------------
+Json ReportJson(const std::string& file, const QualityReport& r, const QualityThresholds& t) {
+  Json j;
+  j["file"] = file;
+  j["passed"] = r.passed();
+  j["frames"] = r.frame_count;
+  j["foot_skate_mm"] = Json{{"max", r.max_skate_mm}, {"site", r.skate_site}, {"frame", r.skate_frame}, {"limit", t.skate_mm}};
+  j["floor_penetration_mm"] = Json{{"max", r.max_penetration_mm}, {"point", r.penetration_point},
+                                   {"frame", r.penetration_frame}, {"limit", t.penetration_mm}};
+  j["bone_length_drift_m"] = Json{{"max", r.max_bone_drift_m}, {"point", r.bone_drift_joint}, {"limit", t.bone_drift_m}};
+  j["com_outside_support_mm"] = Json{{"max", r.max_com_outside_mm}, {"frame", r.com_outside_frame},
+                                     {"quasi_static_frames", r.quasi_static_frames}, {"limit", t.com_outside_mm}};
+  Json rom = Json::array();
+  for (const RomViolation& v : r.rom_violations) {
+    rom.push_back(Json{{"joint", v.joint}, {"movement", v.movement}, {"frame", v.frame}, {"angle_deg", v.angle_degrees},
+                       {"min_deg", v.min_degrees}, {"max_deg", v.max_degrees}});
+  }
+  j["rom_violations"] = rom;
+  Json targets = Json::array();
+  for (const ComTargetResult& c : r.com_targets) {
+    targets.push_back(Json{{"motion", c.motion}, {"keyframe", c.keyframe}, {"frame", c.frame},
+                           {"distance_mm", c.distance_mm}, {"target", c.description}, {"limit", t.com_target_mm}});
+  }
+  j["com_targets"] = targets;
+  j["failures"] = r.failures;
+  return j;
+}
+
+int RunCheck(const std::string& file, const QualityThresholds& thresholds) {
+  if (!EndsWith(file, ".json")) return Fail(file + ": check reads imhap JSON clips (.json)");
+  auto text = ReadFile(file);
+  if (!text) return Fail(text.error().message);
+  auto clip = ClipFromJson(*text, file);
+  if (!clip) return Fail(clip.error().message);
+  const QualityReport report = CheckClip(*clip, thresholds);
+  std::printf("%s\n", ReportJson(file, report, thresholds).dump(2).c_str());
+  return report.passed() ? 0 : kExitCheckFailed;
+}
+
+// --- demo -----------------------------------------------------------------------------------
+int RunDemo(const std::string& folder, double fps, const BodyOptions& body) {
+  auto skeleton = ResolveBody(body, {});
+  if (!skeleton) return Fail(skeleton.error().message);
+  std::error_code ec;
+  std::filesystem::create_directories(folder, ec);
+  if (ec) return Fail(folder + ": cannot create the folder (" + ec.message() + ")");
+  // the paper's low-posture motions chained on one spot: stand up from the chair, squat, rise,
+  // sit back down (walking and crouch walking join this sequence with the locomotion issue)
+  const std::vector<std::string> chain = {"stand-up", "squat", "rise", "sit-down"};
+  Clip demo;
+  std::printf("imhap demo: body %s (%.2f m, %.1f kg), %g fps\n", skeleton->name.c_str(), skeleton->stature,
+              skeleton->total_mass, fps);
+  std::printf("%-10s %7s %9s %12s\n", "motion", "frames", "duration", "generation");
+  for (const std::string& name : chain) {
+    const auto start = std::chrono::steady_clock::now();
+    auto clip = GenerateMotion(name, *skeleton, {}, GenerateOptions{fps});
+    const double micros = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+    if (!clip) return Fail(clip.error().message);
+    std::printf("%-10s %7zu %7.3f s %9.0f us\n", name.c_str(), clip->frames.size(), clip->duration(), micros);
+    for (const char* ext : {".bvh", ".json"}) {
+      if (Status s = WriteClip(*clip, (std::filesystem::path(folder) / (name + ext)).string(), BvhUnits::kCentimetres); !s) {
+        return Fail(s.error().message);
+      }
+    }
+    if (Status s = AppendClip(&demo, *clip); !s) return Fail(s.error().message);
+  }
+  for (const char* ext : {".bvh", ".json"}) {
+    if (Status s = WriteClip(demo, (std::filesystem::path(folder) / (std::string("demo") + ext)).string(), BvhUnits::kCentimetres); !s) {
+      return Fail(s.error().message);
+    }
+  }
+  const QualityReport report = CheckClip(demo);
+  std::printf("%-10s %7zu %7.3f s   (all four, one clip)\n", "demo", demo.frames.size(), demo.duration());
+  std::printf("quality: foot skate %.4f mm, floor penetration %.4f mm, CoM outside support %.3f mm, "
+              "%zu range-of-motion violations: %s\n",
+              report.max_skate_mm, report.max_penetration_mm, report.max_com_outside_mm, report.rom_violations.size(),
+              report.passed() ? "passed" : "FAILED");
+  std::printf("wrote %s/{stand-up,squat,rise,sit-down,demo}.{bvh,json}\n", folder.c_str());
+  return report.passed() ? 0 : kExitCheckFailed;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"imhap: procedural human motion (stand up, sit down, squat, rise)", "imhap"};
+  app.set_version_flag("--version", "imhap 0.1.0");
+  app.require_subcommand(1);
+
+  bool bodies_json = false;
+  CLI::App* bodies = app.add_subcommand("bodies", "list the body presets");
+  bodies->add_flag("--json", bodies_json, "print JSON");
+
+  bool motions_json = false;
+  CLI::App* motions = app.add_subcommand("motions", "list the motions and their parameters");
+  motions->add_flag("--json", motions_json, "print JSON");
+
+  GenerateArgs gen;
+  CLI::App* generate = app.add_subcommand("generate", "generate a motion clip");
+  generate->add_option("motion", gen.motion, "motion name (see imhap motions)")->required();
+  generate->add_option("--set", gen.sets, "parameter=value, or body.<segment>.length|mass=value (repeatable)");
+  generate->add_option("-o,--output", gen.output, "output file: .bvh or .json")->required();
+  generate->add_option("--fps", gen.fps, "frames per second")->capture_default_str();
+  generate->add_option("--bvh-units", gen.bvh_units, "BVH length unit: cm or m")->capture_default_str();
+  AddBodyOptions(generate, &gen.body);
+
+  std::string check_file;
+  QualityThresholds thresholds;
+  CLI::App* check = app.add_subcommand("check", "quality report of a JSON clip; exit 1 when a threshold fails");
+  check->add_option("clip", check_file, "clip file (.json)")->required();
+  check->add_option("--max-skate-mm", thresholds.skate_mm, "foot skate limit")->capture_default_str();
+  check->add_option("--max-penetration-mm", thresholds.penetration_mm, "floor penetration limit")->capture_default_str();
+  check->add_option("--max-com-outside-mm", thresholds.com_outside_mm, "CoM outside support limit")->capture_default_str();
+  check->add_option("--max-com-target-mm", thresholds.com_target_mm, "CoM to keyframe target limit")->capture_default_str();
+
+  std::string demo_folder = "out";
+  double demo_fps = 60.0;
+  BodyOptions demo_body;
+  CLI::App* demo = app.add_subcommand("demo", "generate the demo sequence into a folder");
+  demo->add_option("-o,--output", demo_folder, "output folder")->capture_default_str();
+  demo->add_option("--fps", demo_fps, "frames per second")->capture_default_str();
+  AddBodyOptions(demo, &demo_body);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : kExitBadInput;
+  }
+  if (bodies->parsed()) return RunBodies(bodies_json);
+  if (motions->parsed()) return RunMotions(motions_json);
+  if (generate->parsed()) return RunGenerate(gen);
+  if (check->parsed()) return RunCheck(check_file, thresholds);
+  if (demo->parsed()) return RunDemo(demo_folder, demo_fps, demo_body);
+  return Fail("no command given (see imhap --help)");
+}

@@ -158,6 +158,31 @@ Expected<BodyDescription> MakePresetBody(std::string_view preset_name, std::opti
   return body;
 }
 
+Status ScaleBody(BodyDescription* body, std::optional<double> stature, std::optional<double> mass) {
+  auto current = BuildSkeleton(*body);
+  if (!current) return current.error();
+  if (stature) {
+    if (!IsFinite(*stature) || *stature < kMinStature || *stature > kMaxStature) {
+      return MakeError(ErrorCode::kOutOfRange, "body.stature = " + FormatNumber(*stature) + " m is outside [" +
+                                                   FormatNumber(kMinStature) + ", " + FormatNumber(kMaxStature) + "] m");
+    }
+    const double ratio = *stature / current->stature;
+    for (SegmentSpec& s : body->segments) s.length *= ratio;
+    body->shoulder_half_width *= ratio;
+    body->ischial_height *= ratio;
+    body->foot_breadth *= ratio;
+  }
+  if (mass) {
+    if (!IsFinite(*mass) || *mass < kMinMass || *mass > kMaxMass) {
+      return MakeError(ErrorCode::kOutOfRange, "body.mass = " + FormatNumber(*mass) + " kg is outside [" +
+                                                   FormatNumber(kMinMass) + ", " + FormatNumber(kMaxMass) + "] kg");
+    }
+    const double ratio = *mass / current->total_mass;
+    for (SegmentSpec& s : body->segments) s.mass *= ratio;
+  }
+  return Status::Ok();
+}
+
 Status SetBodyValue(BodyDescription* body, std::string_view key, double value) {
   const std::size_t dot = key.rfind('.');
   if (dot == std::string_view::npos) {

@@ -3,10 +3,69 @@
 #include <algorithm>
 #include <cmath>
 
+#include "imhap/core/format.h"
+
 namespace imhap {
 
 int FrameIntervals(double duration, double fps) {
   return std::max(1, int(std::lround(duration * fps)));
+}
+
+Status AppendClip(Clip* clip, const Clip& next, double max_jump) {
+  if (next.frames.empty()) return Status::Ok();
+  if (clip->frames.empty()) {
+    *clip = next;
+    return Status::Ok();
+  }
+  for (int j = 0; j < kJointCount; ++j) {
+    if ((clip->skeleton.offsets[j] - next.skeleton.offsets[j]).norm() > 1e-12 ||
+        clip->skeleton.segment_mass[j] != next.skeleton.segment_mass[j]) {
+      return MakeError(ErrorCode::kInvalidArgument, "cannot join clips of different skeletons");
+    }
+  }
+  if (clip->fps != next.fps) return MakeError(ErrorCode::kInvalidArgument, "cannot join clips of different frame rates");
+  const ClipFrame& last = clip->frames.back();
+  const ClipFrame& first = next.frames.front();
+  double jump = 0.0;
+  int worst = 0;
+  for (int j = 0; j < kJointCount; ++j) {
+    const double d = (last.model.joint_positions[j] - first.model.joint_positions[j]).norm();
+    if (d > jump) {
+      jump = d;
+      worst = j;
+    }
+  }
+  if (jump > max_jump) {
+    return MakeError(ErrorCode::kInfeasible,
+                     "'" + next.motions.front().motion + "' does not start where '" + clip->motions.back().motion +
+                         "' ends: " + std::string(kJointNames[worst]) + " jumps " + FormatFixed(jump, 4) + " m");
+  }
+  const int offset = int(clip->frames.size()) - 1;
+  const int motion_offset = int(clip->motions.size());
+  const double time_offset = last.time;
+  for (std::size_t i = 1; i < next.frames.size(); ++i) {
+    ClipFrame f = next.frames[i];
+    f.time += time_offset;
+    f.motion += motion_offset;
+    clip->frames.push_back(f);
+  }
+  for (MotionRecord m : next.motions) {
+    m.first_frame += offset;
+    m.last_frame += offset;
+    for (ComTarget& t : m.com_targets) t.frame += offset;
+    clip->motions.push_back(m);
+  }
+  for (Keyframe k : next.keyframes) {
+    k.frame += offset;
+    k.motion += motion_offset;
+    clip->keyframes.push_back(k);
+  }
+  for (const Chair& c : next.chairs) {
+    bool known = false;
+    for (const Chair& d : clip->chairs) known |= (c.seat_front - d.seat_front).norm() < 1e-9;
+    if (!known) clip->chairs.push_back(c);
+  }
+  return Status::Ok();
 }
 
 Clip ReverseClip(const Clip& clip, const std::string& motion_name) {

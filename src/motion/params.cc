@@ -14,13 +14,23 @@ std::string DescribeRange(const ParamSpec& spec) {
       return "true or false";
     case ParamKind::kChoice: {
       std::string s = "one of ";
-      for (std::size_t i = 0; i < spec.choices.size(); ++i) s += (i ? ", " : "") + std::string(spec.choices[i]);
+      for (std::size_t i = 0; i < spec.choices.size(); ++i) {
+        if (i) s += ", ";
+        s += spec.choices[i];
+      }
       return s;
     }
     case ParamKind::kInteger:
     case ParamKind::kNumber: {
-      std::string s = "[" + FormatNumber(spec.min_value) + ", " + FormatNumber(spec.max_value) + "]";
-      if (!spec.unit.empty()) s += " " + std::string(spec.unit);
+      std::string s = "[";
+      s += FormatNumber(spec.min_value);
+      s += ", ";
+      s += FormatNumber(spec.max_value);
+      s += "]";
+      if (!spec.unit.empty()) {
+        s += " ";
+        s += spec.unit;
+      }
       return s;
     }
   }

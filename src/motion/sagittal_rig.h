@@ -73,15 +73,34 @@ std::optional<std::string> RomViolationOf(const Pose& pose);
 // Contact bits of both feet flat on the floor.
 std::uint32_t FeetFlatContacts();
 
-// Finds x in [lo, hi] with f(x) = target for an increasing f by bisection (f(lo) <= target <=
-// f(hi) must hold); 60 halvings reach below 1e-15 of the interval.
+// Finds x in [lo, hi] with f(x) = target for a continuous increasing f, where f(lo) <= target
+// <= f(hi), by regula falsi with the Illinois correction: a handful of evaluations reach
+// |f(x) - target| < 1e-9 (generators solve CoM positions in metres).
 template <class F>
 double SolveIncreasing(F&& f, double lo, double hi, double target) {
-  for (int i = 0; i < 60 && hi - lo > 1e-13; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (f(mid) < target ? lo : hi) = mid;
+  double f_lo = f(lo) - target, f_hi = f(hi) - target;
+  if (f_lo >= 0.0) return lo;
+  if (f_hi <= 0.0) return hi;
+  int side = 0;
+  double x = lo;
+  for (int i = 0; i < 100; ++i) {
+    x = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+    if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
+    const double fx = f(x) - target;
+    if (std::abs(fx) < 1e-9 || hi - lo < 1e-12) return x;
+    if (fx < 0.0) {
+      lo = x;
+      f_lo = fx;
+      if (side == -1) f_hi *= 0.5;
+      side = -1;
+    } else {
+      hi = x;
+      f_hi = fx;
+      if (side == 1) f_lo *= 0.5;
+      side = 1;
+    }
   }
-  return 0.5 * (lo + hi);
+  return x;
 }
 
 }  // namespace imhap::detail

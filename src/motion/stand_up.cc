@@ -27,6 +27,8 @@ constexpr ParamSpec kSpecs[] = {
      "where along the foot the CoM projection is at K2: 0 heel (the paper), 1 toe tip"},
     {"k3_com_target", ParamKind::kNumber, "", 0.73, 0.0, 1.0,
      "where along the foot the CoM projection is at K3: 0.73 is the ball of the foot (the paper's toe)"},
+    {"arm_raise", ParamKind::kNumber, "deg", 90.0, 0.0, 120.0,
+     "how far the arms reach forward at K2 and K3, from hanging (0) through horizontal (90); they leave the thighs after K1"},
     {"duration", ParamKind::kNumber, "s", 2.0, 0.3, 30.0, "time from K1 to K4"},
     {"easing", ParamKind::kChoice, "", 0.0, 0.0, 3.0, "timing within each phase (the paper: linear)",
      kEasingChoices},
@@ -65,9 +67,15 @@ double MaxLean(const SagittalRig& rig, const SymmetricPose& s) {
   return DegreesToRadians(std::clamp(std::min(by_hip, by_lumbar), 0.0, 89.0));
 }
 
-double ComZ(const SagittalRig& rig, SymmetricPose s, double lean) {
+// arms raised forward to `elevation` (rad from hanging, in the world), elbows straight
+void RaiseArms(SymmetricPose* s, double elevation) {
+  s->shoulder = -elevation - s->trunk();
+  s->elbow = 0.0;
+}
+
+double ComZ(const SagittalRig& rig, SymmetricPose s, double lean, double arm_raise) {
   SetLean(&s, lean);
-  detail::RestHandsOnThighs(rig, &s);
+  RaiseArms(&s, arm_raise);
   return detail::ComOf(rig, s).z();
 }
 
@@ -75,6 +83,8 @@ Error Infeasible(std::string message) { return MakeError(ErrorCode::kInfeasible,
 
 Expected<Solution> Solve(const SagittalRig& rig, const StandUpParams& p) {
   Solution out;
+  const double arm_raise = DegreesToRadians(p.arm_raise);
+  auto com_z = [&](const SymmetricPose& s, double lean) { return ComZ(rig, s, lean, arm_raise); };
   const Vec2 ankle(0.0, rig.ankle_rest.y());
   const double foot = rig.toe_z - rig.heel_z;
   out.k2_target_z = rig.heel_z + p.k2_com_target * foot;
@@ -102,10 +112,10 @@ Expected<Solution> Solve(const SagittalRig& rig, const StandUpParams& p) {
                       " m puts the seat's front edge under the knees (the thighs must reach past it); "
                       "for this body and chair sitting_depth must be within [0.02, " + FormatFixed(max_depth, 3) + "] m");
   }
-  if (p.pelvis_advance > p.sitting_depth - 0.02 + 1e-12) {
+  if (p.pelvis_advance > p.sitting_depth - 0.01 + 1e-12) {
     return Infeasible("pelvis_advance = " + FormatNumber(p.pelvis_advance) +
                       " m would slide the pelvis off the seat (sitting_depth " + FormatNumber(p.sitting_depth) +
-                      " m); pelvis_advance must be within [0, " + FormatFixed(std::max(0.0, p.sitting_depth - 0.02), 3) + "] m");
+                      " m); pelvis_advance must be within [0, " + FormatFixed(std::max(0.0, p.sitting_depth - 0.01), 3) + "] m");
   }
   SymmetricPose& k1 = out.keys[0];
   k1.hip = hip1;
@@ -116,7 +126,7 @@ Expected<Solution> Solve(const SagittalRig& rig, const StandUpParams& p) {
   SymmetricPose k2 = k1;
   k2.hip = hip1 + Vec2(p.pelvis_advance, 0.0);
   const double lean_max2 = MaxLean(rig, k2);
-  const double upright = ComZ(rig, k2, 0.0);
+  const double upright = com_z(k2, 0.0);
   if (upright > out.k2_target_z) {
     return Infeasible("k2_com_target = " + FormatNumber(p.k2_com_target) +
                       ": the centre of mass is already " + FormatFixed(upright - out.k2_target_z, 3) +
@@ -125,8 +135,8 @@ Expected<Solution> Solve(const SagittalRig& rig, const StandUpParams& p) {
   // the trunk leans up to a comfortable limit; where that is not enough the pelvis slides further
   const double lean_cap2 = std::min(lean_max2, kComfortableLean);
   double lean2 = lean_cap2;
-  if (ComZ(rig, k2, lean_cap2) >= out.k2_target_z) {
-    lean2 = detail::SolveIncreasing([&](double x) { return ComZ(rig, k2, x); }, 0.0, lean_cap2, out.k2_target_z);
+  if (com_z(k2, lean_cap2) >= out.k2_target_z) {
+    lean2 = detail::SolveIncreasing([&](double x) { return com_z(k2, x); }, 0.0, lean_cap2, out.k2_target_z);
   } else {
     auto slid = [&](double a) {
       SymmetricPose k = k2;
@@ -138,36 +148,36 @@ Expected<Solution> Solve(const SagittalRig& rig, const StandUpParams& p) {
       const Vec2 hip = hip1 + Vec2(a, 0.0);
       return RadiansToDegrees(SolveTwoLink(hip, ankle, rig.thigh, rig.shank, true).lower_pitch);
     };
-    double slide_max = p.sitting_depth - 0.02;
+    double slide_max = p.sitting_depth - 0.01;
     if (dorsiflexion(slide_max) > kDorsiflexionLimit) {
       slide_max = detail::SolveIncreasing(dorsiflexion, p.pelvis_advance, slide_max, kDorsiflexionLimit);
     }
-    if (ComZ(rig, slid(slide_max), lean_cap2) >= out.k2_target_z) {
-      const double advance = detail::SolveIncreasing([&](double a) { return ComZ(rig, slid(a), lean_cap2); },
+    if (com_z(slid(slide_max), lean_cap2) >= out.k2_target_z) {
+      const double advance = detail::SolveIncreasing([&](double a) { return com_z(slid(a), lean_cap2); },
                                                      p.pelvis_advance, slide_max, out.k2_target_z);
       k2 = slid(advance);
       out.notes.push_back("K2: leaning the trunk " + FormatFixed(RadiansToDegrees(lean_cap2), 0) +
                           " deg was not enough; the pelvis slid " + FormatFixed(advance, 3) +
                           " m instead of pelvis_advance " + FormatNumber(p.pelvis_advance) + " m");
     } else {
-      // last resort: at the furthest slide, lean up to the joints' limits
+      // last resort: at the seat's edge, lean up to the joints' limits (the pelvis cannot leave
+      // the seat before the CoM is over the feet: that would be a fall backwards)
       k2 = slid(slide_max);
       const double lean_max = MaxLean(rig, k2);
-      const double leaning = ComZ(rig, k2, lean_max);
+      const double leaning = com_z(k2, lean_max);
       if (leaning < out.k2_target_z) {
         return Infeasible("the centre of mass cannot reach the K2 target (k2_com_target = " + FormatNumber(p.k2_com_target) +
-                          "): with the trunk leaning " + FormatFixed(RadiansToDegrees(lean_max), 1) +
-                          " deg (the most the hip and lumbar limits allow) and the pelvis slid " + FormatFixed(slide_max, 3) +
-                          " m it stays " + FormatFixed(out.k2_target_z - leaning, 3) +
-                          " m behind; raise chair_height or shank_angle (feet further back), or lower sitting_depth or the pelvis mass");
+                          ") while seated: with the pelvis slid " + FormatFixed(slide_max, 3) + " m and the trunk leaning " +
+                          FormatFixed(RadiansToDegrees(lean_max), 1) + " deg (the most the hip and lumbar limits allow) it stays " +
+                          FormatFixed(out.k2_target_z - leaning, 3) + " m behind, so standing up needs momentum");
       }
-      lean2 = detail::SolveIncreasing([&](double x) { return ComZ(rig, k2, x); }, lean_cap2, lean_max, out.k2_target_z);
+      lean2 = detail::SolveIncreasing([&](double x) { return com_z(k2, x); }, lean_cap2, lean_max, out.k2_target_z);
       out.notes.push_back("K2: the pelvis slid " + FormatFixed(slide_max, 3) + " m and the trunk leaned " +
                           FormatFixed(RadiansToDegrees(lean2), 1) + " deg to bring the CoM over the target");
     }
   }
   SetLean(&k2, lean2);
-  detail::RestHandsOnThighs(rig, &k2);
+  RaiseArms(&k2, arm_raise);
   out.keys[1] = k2;
 
   // K3: the pelvis moves forward and up, the thighs turning up about the knees (the shins keep
@@ -186,15 +196,15 @@ Expected<Solution> Solve(const SagittalRig& rig, const StandUpParams& p) {
   }
   const double max_travel = kMaxTravel;
   SymmetricPose k3;
-  if (ComZ(rig, at_travel(max_travel), lean2) >= out.k3_target_z) {
+  if (com_z(at_travel(max_travel), lean2) >= out.k3_target_z) {
     const double s = detail::SolveIncreasing(
-        [&](double x) { return ComZ(rig, at_travel(x), lean2); }, 0.0, max_travel, out.k3_target_z);
+        [&](double x) { return com_z(at_travel(x), lean2); }, 0.0, max_travel, out.k3_target_z);
     k3 = at_travel(s);
     SetLean(&k3, lean2);
   } else {
     k3 = at_travel(max_travel);
     const double lean_max3 = MaxLean(rig, k3);
-    const double leaning3 = ComZ(rig, k3, lean_max3);
+    const double leaning3 = com_z(k3, lean_max3);
     if (leaning3 < out.k3_target_z) {
       // the ball-to-toe fraction this body can reach, for the message
       const double reachable = (leaning3 - rig.heel_z) / foot;
@@ -204,12 +214,12 @@ Expected<Solution> Solve(const SagittalRig& rig, const StandUpParams& p) {
                         FormatFixed(out.k3_target_z - leaning3, 3) + " m behind; k3_com_target must be within (" +
                         FormatFixed(p.k2_com_target, 2) + ", " + FormatFixed(std::max(0.0, reachable - 0.005), 2) + "] for this body");
     }
-    const double lean3 = detail::SolveIncreasing([&](double x) { return ComZ(rig, k3, x); }, lean2, lean_max3, out.k3_target_z);
+    const double lean3 = detail::SolveIncreasing([&](double x) { return com_z(k3, x); }, lean2, lean_max3, out.k3_target_z);
     SetLean(&k3, lean3);
     out.notes.push_back("K3: the pelvis path alone did not bring the CoM to the target; the trunk flexed further to " +
                         FormatFixed(RadiansToDegrees(lean3), 1) + " deg");
   }
-  detail::RestHandsOnThighs(rig, &k3);
+  RaiseArms(&k3, arm_raise);
   out.keys[2] = k3;
 
   // K4: standing, arms down
@@ -231,6 +241,21 @@ Expected<Solution> Solve(const SagittalRig& rig, const StandUpParams& p) {
   return out;
 }
 
+// the chair heights that work with the other parameters unchanged, for messages
+std::string ChairRange(const SagittalRig& rig, StandUpParams p) {
+  double lo = -1.0, hi = -1.0;
+  for (int cm = 15; cm <= 120; ++cm) {
+    p.chair_height = cm / 100.0;
+    if (Solve(rig, p)) {
+      if (lo < 0) lo = p.chair_height;
+      hi = p.chair_height;
+    }
+  }
+  if (lo < 0) return "no chair_height in [0.15, 1.2] m works for this body with the other parameters as given";
+  return "with the other parameters as given, chair_height within [" + FormatFixed(lo, 2) + ", " + FormatFixed(hi, 2) +
+         "] m works for this body";
+}
+
 }  // namespace
 
 std::span<const ParamSpec> StandUpParams::Specs() { return kSpecs; }
@@ -243,14 +268,15 @@ StandUpParams StandUpParams::FromValues(std::span<const double> v) {
   p.pelvis_advance = v[3];
   p.k2_com_target = v[4];
   p.k3_com_target = v[5];
-  p.duration = v[6];
-  p.easing = static_cast<Easing>(int(v[7]));
+  p.arm_raise = v[6];
+  p.duration = v[7];
+  p.easing = static_cast<Easing>(int(v[8]));
   return p;
 }
 
 std::vector<double> StandUpParams::ToValues() const {
   return {chair_height, sitting_depth, shank_angle, pelvis_advance, k2_com_target,
-          k3_com_target, duration, double(int(easing))};
+          k3_com_target, arm_raise, duration, double(int(easing))};
 }
 
 Expected<Clip> GenerateStandUp(const Skeleton& skeleton, const StandUpParams& params,
@@ -266,7 +292,13 @@ Expected<Clip> GenerateStandUp(const Skeleton& skeleton, const StandUpParams& pa
   }
   const SagittalRig rig(skeleton);
   auto solved = Solve(rig, params);
-  if (!solved) return solved.error();
+  if (!solved) {
+    Error e = solved.error();
+    if (e.code == ErrorCode::kInfeasible && e.message.find("chair_height must be within") == std::string::npos) {
+      e.message += "; " + ChairRange(rig, params);
+    }
+    return e;
+  }
   const Solution& solution = *solved;
 
   Clip clip;
@@ -324,15 +356,17 @@ Expected<Clip> GenerateStandUp(const Skeleton& skeleton, const StandUpParams& pa
     }
     s.pelvis_tilt = Lerp(a.pelvis_tilt, b.pelvis_tilt, t);
     s.lumbar = Lerp(a.lumbar, b.lumbar, t);
-    if (phase < 2) {
-      detail::RestHandsOnThighs(rig, &s);
+    if (phase == 1) {
+      RaiseArms(&s, DegreesToRadians(params.arm_raise));  // arms held forward, K2 to K3
     } else {
-      s.shoulder = Lerp(a.shoulder, b.shoulder, t);
+      s.shoulder = Lerp(a.shoulder, b.shoulder, t);  // off the thighs, K1 to K2; down, K3 to K4
       s.elbow = Lerp(a.elbow, b.elbow, t);
     }
     detail::BuildPose(rig, s, &pose);
-    // the sitting bones touch the seat until the pelvis lifts off at K2
-    detail::AppendFrame(&clip, pose, i / options.fps, i <= key_frames[1] ? seated : feet, 0, i == n ? 2 : phase);
+    // the sitting bones touch the seat while the hips are at seat height (until K2, or before it
+    // where K2 had to lift the pelvis off the seat)
+    const bool on_seat = i <= key_frames[1] && s.hip.y() <= solution.keys[0].hip.y() + 1e-6;
+    detail::AppendFrame(&clip, pose, i / options.fps, on_seat ? seated : feet, 0, i == n ? 2 : phase);
   }
   return clip;
 }

@@ -57,6 +57,10 @@ Expected<BodyDescription> MakePresetBody(std::string_view preset,
                                          std::optional<double> stature = std::nullopt,
                                          std::optional<double> mass = std::nullopt);
 
+// Rescales a description to another stature (m) and/or total mass (kg): every length by the
+// stature ratio, every mass by the mass ratio. Fails on out-of-range values.
+Status ScaleBody(BodyDescription* body, std::optional<double> stature, std::optional<double> mass);
+
 // Sets one value by key "<segment>.length" or "<segment>.mass" (m, kg). A segment name without
 // its side prefix ("thigh") sets both sides. Fails naming the key or the value.
 Status SetBodyValue(BodyDescription* body, std::string_view key, double value);

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "imhap/core/expected.h"
 #include "imhap/core/kinematics.h"
 
 namespace imhap {
@@ -81,6 +82,12 @@ struct Clip {
 
 // Number of frame intervals for `duration` seconds at `fps`: at least one.
 int FrameIntervals(double duration, double fps);
+
+// Appends `next` to `clip` so that they play as one: next's first frame must match clip's last
+// (every joint within `max_jump` metres) and is shared; times, frame indices and motion indices
+// are shifted. Fails naming both motions and the jump when they do not meet, or when the
+// skeletons differ. An empty `clip` becomes a copy of `next`.
+Status AppendClip(Clip* clip, const Clip& next, double max_jump = 1e-3);
 
 // Reverses a clip frame for frame (times run forward again; keyframe and phase labels follow
 // their frames). sit-down is stand-up reversed, rise is squat reversed.

@@ -9,7 +9,8 @@
 //      the CoM reaches k3_com_target (default 0.73: the ball of the foot, where the toes join it);
 //      where that line is not enough the trunk flexes further.
 //   K4 standing, arms down.
-// The feet stay planted (leg IK to fixed ankles); the hands stay on the thighs until K3.
+// The feet stay planted (leg IK to fixed ankles). The hands rest on the thighs at K1 and reach
+// forward to arm_raise by K2, which helps bring the CoM over the feet; they come down by K4.
 #pragma once
 
 #include <span>
@@ -27,6 +28,7 @@ struct StandUpParams {
   double pelvis_advance = 0.05; // m, forward slide of the pelvis on the seat, K1 -> K2
   double k2_com_target = 0.0;   // along the foot, 0 = heel, 1 = toe tip
   double k3_com_target = 0.73;  // along the foot; 0.73 = ball of the foot
+  double arm_raise = 90.0;      // deg, arms forward at K2 and K3 (90 = horizontal)
   double duration = 2.0;        // s
   Easing easing = Easing::kLinear;
 

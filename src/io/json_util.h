@@ -1,0 +1,67 @@
+// Private helpers for reading JSON with messages that name the file and the field.
+#pragma once
+
+#include <cmath>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "imhap/core/expected.h"
+#include "imhap/core/types.h"
+#include "imhap/io/atomic_file.h"
+
+namespace imhap::detail {
+
+using Json = nlohmann::ordered_json;
+
+// parses text, turning a syntax error into "source: line L, column C: reason"
+inline Expected<Json> ParseJson(std::string_view text, const std::string& source) {
+  try {
+    return Json::parse(text.begin(), text.end());
+  } catch (const nlohmann::json::parse_error& e) {
+    const std::size_t offset = e.byte > 0 ? e.byte - 1 : 0;
+    std::string what = e.what();
+    const std::size_t colon = what.find("parse error");
+    if (colon != std::string::npos) what = what.substr(colon);
+    return MakeError(ErrorCode::kParse, source + ": " + TextPosition(text, offset) + ": " + what);
+  }
+}
+
+inline Error FieldError(const std::string& source, const std::string& path, const std::string& what) {
+  return MakeError(ErrorCode::kParse, source + ": " + path + ": " + what);
+}
+
+// a finite number at j, else an error naming the field
+inline Expected<double> GetNumber(const Json& j, const std::string& source, const std::string& path) {
+  if (!j.is_number()) return FieldError(source, path, "expected a number, found " + std::string(j.type_name()));
+  const double v = j.get<double>();
+  if (!std::isfinite(v)) return FieldError(source, path, "the number is not finite");
+  return v;
+}
+
+inline Expected<Vec3> GetVec3(const Json& j, const std::string& source, const std::string& path) {
+  if (!j.is_array() || j.size() != 3) return FieldError(source, path, "expected an array of 3 numbers");
+  Vec3 v;
+  for (int i = 0; i < 3; ++i) {
+    auto x = GetNumber(j[i], source, path + "[" + std::to_string(i) + "]");
+    if (!x) return x.error();
+    v[i] = *x;
+  }
+  return v;
+}
+
+inline const Json* Member(const Json& j, const char* key) {
+  if (!j.is_object()) return nullptr;
+  auto it = j.find(key);
+  return it == j.end() ? nullptr : &*it;
+}
+
+// rounds to 1e-9 so that files are compact and stable
+inline double Round9(double v) {
+  const double r = std::round(v * 1e9) / 1e9;
+  return r == 0.0 ? 0.0 : r;  // no "-0"
+}
+
+inline Json Vec3Json(const Vec3& v) { return Json::array({Round9(v.x()), Round9(v.y()), Round9(v.z())}); }
+
+}  // namespace imhap::detail
