@@ -68,16 +68,15 @@ Status AppendClip(Clip* clip, const Clip& next, double max_jump) {
   return Status::Ok();
 }
 
-Clip ReverseClip(const Clip& clip, const std::string& motion_name) {
-  Clip out = clip;
+Clip ReverseClip(Clip clip, const std::string& motion_name) {
   const int n = int(clip.frames.size());
-  for (int i = 0; i < n; ++i) {
-    out.frames[i] = clip.frames[n - 1 - i];
-    out.frames[i].time = clip.frames[i].time;
-  }
-  for (Keyframe& k : out.keyframes) k.frame = n - 1 - k.frame;
-  std::reverse(out.keyframes.begin(), out.keyframes.end());
-  for (MotionRecord& m : out.motions) {
+  std::vector<double> times(n);
+  for (int i = 0; i < n; ++i) times[i] = clip.frames[i].time;
+  std::reverse(clip.frames.begin(), clip.frames.end());
+  for (int i = 0; i < n; ++i) clip.frames[i].time = times[i];
+  for (Keyframe& k : clip.keyframes) k.frame = n - 1 - k.frame;
+  std::reverse(clip.keyframes.begin(), clip.keyframes.end());
+  for (MotionRecord& m : clip.motions) {
     m.motion = motion_name;
     const int first = n - 1 - m.last_frame, last = n - 1 - m.first_frame;
     m.first_frame = first;
@@ -85,7 +84,7 @@ Clip ReverseClip(const Clip& clip, const std::string& motion_name) {
     for (ComTarget& t : m.com_targets) t.frame = n - 1 - t.frame;
     std::reverse(m.com_targets.begin(), m.com_targets.end());
   }
-  return out;
+  return clip;
 }
 
 }  // namespace imhap

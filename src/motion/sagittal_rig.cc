@@ -26,8 +26,8 @@ SagittalRig::SagittalRig(const Skeleton& sk) : skeleton(&sk) {
   ischial_height = -sk.site_offsets[Index(Site::kLIschialTuberosity)].y();
 }
 
-bool BuildPose(const SagittalRig& rig, const SymmetricPose& s, Pose* pose) {
-  SagittalPose sagittal;
+bool BuildSagittal(const SagittalRig& rig, const SymmetricPose& s, SagittalPose* out) {
+  SagittalPose& sagittal = *out;
   const Vec2 root = s.hip - RotatePitch(rig.root_to_hip, s.pelvis_tilt);
   sagittal.root_forward = root.x();
   sagittal.root_height = root.y();
@@ -48,8 +48,14 @@ bool BuildPose(const SagittalRig& rig, const SymmetricPose& s, Pose* pose) {
     p[Index(shoulder)] = s.shoulder;
     p[Index(shoulder) + 1] = s.elbow;
   }
-  LiftToPose(sagittal, 0.0, 0.0, pose);
   return leg.reached;
+}
+
+bool BuildPose(const SagittalRig& rig, const SymmetricPose& s, Pose* pose) {
+  SagittalPose sagittal;
+  const bool reached = BuildSagittal(rig, s, &sagittal);
+  LiftToPose(sagittal, 0.0, 0.0, pose);
+  return reached;
 }
 
 Vec2 ShoulderPosition(const SagittalRig& rig, const Vec2& hip, double pelvis_tilt, double lumbar) {
@@ -71,19 +77,20 @@ void RestHandsOnThighs(const SagittalRig& rig, SymmetricPose* s) {
 }
 
 Vec3 ComOf(const SagittalRig& rig, const SymmetricPose& s) {
+  SagittalPose sagittal;
+  BuildSagittal(rig, s, &sagittal);
   Pose pose;
-  BuildPose(rig, s, &pose);
   ModelPose model;
-  ForwardKinematics(*rig.skeleton, pose, &model);
-  return CenterOfMass(*rig.skeleton, model);
+  return SagittalForwardKinematics(*rig.skeleton, sagittal, 0.0, 0.0, &pose, &model);
 }
 
-void AppendFrame(Clip* clip, const Pose& pose, double time, std::uint32_t contacts, int motion, int phase) {
+void AppendFrame(Clip* clip, const SagittalRig& rig, const SymmetricPose& s, double time,
+                 std::uint32_t contacts, int motion, int phase) {
+  SagittalPose sagittal;
+  BuildSagittal(rig, s, &sagittal);
   ClipFrame& frame = clip->frames.emplace_back();
   frame.time = time;
-  frame.pose = pose;
-  ForwardKinematics(clip->skeleton, pose, &frame.model);
-  frame.com = CenterOfMass(clip->skeleton, frame.model);
+  frame.com = SagittalForwardKinematics(*rig.skeleton, sagittal, 0.0, 0.0, &frame.pose, &frame.model);
   frame.contacts = contacts;
   frame.motion = motion;
   frame.phase = phase;

@@ -43,8 +43,11 @@ struct SymmetricPose {
   double trunk() const { return pelvis_tilt + lumbar; }
 };
 
-// Writes the local pose (head half raised against the lean, feet flat, legs by IK). Returns false when the
-// ankle is out of the leg's reach (the leg is then stretched toward it).
+// The sagittal pose (head half raised against the lean, feet flat, legs by IK). Returns false
+// when the ankle is out of the leg's reach (the leg is then stretched toward it).
+bool BuildSagittal(const SagittalRig& rig, const SymmetricPose& symmetric, SagittalPose* sagittal);
+
+// The same as a local pose.
 bool BuildPose(const SagittalRig& rig, const SymmetricPose& symmetric, Pose* pose);
 
 // World (z, y) of the hips when the legs stand on `ankle` with thigh and shank world pitches.
@@ -63,8 +66,9 @@ void RestHandsOnThighs(const SagittalRig& rig, SymmetricPose* symmetric);
 // Whole-body CoM of a symmetric pose (m, world).
 Vec3 ComOf(const SagittalRig& rig, const SymmetricPose& symmetric);
 
-// Appends a frame: forward kinematics, CoM, contacts, labels.
-void AppendFrame(Clip* clip, const Pose& pose, double time, std::uint32_t contacts, int motion, int phase);
+// Appends a frame of a symmetric pose: forward kinematics, CoM, contacts, labels.
+void AppendFrame(Clip* clip, const SagittalRig& rig, const SymmetricPose& symmetric, double time,
+                 std::uint32_t contacts, int motion, int phase);
 
 // The first anatomical range-of-motion violation of a pose, as "<joint> <movement> <angle> deg
 // (allowed [min, max])"; nullopt when every joint is in range.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "imhap/core/format.h"
 #include "sagittal_rig.h"
@@ -56,43 +57,81 @@ SymmetricPose PoseOf(const SagittalRig& rig, const SquatKey& k, double shoulder)
   return s;
 }
 
-// shoulder pitch that puts the CoM's forward coordinate at `target_z`, nearest `previous`;
-// clamped to the shoulder's range where no angle reaches it
-double SolveArms(const SagittalRig& rig, const SquatKey& k, double target_z, double previous) {
+// A squat frame whose arms swing to hold the CoM's forward coordinate at `target_z`: forward
+// kinematics with the arms hanging, then the arms (both sides, elbows straight) turned about
+// the shoulders by the pitch that puts the CoM there, nearest `previous`. Where no angle within
+// the shoulder's range reaches the target the nearest limit is used. Returns the pitch.
+double ArmsForCom(const SagittalRig& rig, const SquatKey& k, double target_z, double previous,
+                  const double* fixed, Pose* pose, ModelPose* model, Vec3* com) {
   const Skeleton& sk = *rig.skeleton;
-  Pose pose;
-  detail::BuildPose(rig, PoseOf(rig, k, 0.0), &pose);
-  ModelPose model;
-  ForwardKinematics(sk, pose, &model);
-  // arms (both sides) as one rigid body hanging from the shoulders
+  SagittalPose sagittal;
+  detail::BuildSagittal(rig, PoseOf(rig, k, 0.0), &sagittal);
+  *com = SagittalForwardKinematics(sk, sagittal, 0.0, 0.0, pose, model);
   double arm_mass = 0.0;
   Vec3 arm_moment = Vec3::Zero();
   for (Joint first : {Joint::kLShoulder, Joint::kRShoulder}) {
     for (int j = Index(first); j < Index(first) + 3; ++j) {
       arm_mass += sk.segment_mass[j];
-      arm_moment += sk.segment_mass[j] * SegmentCom(sk, model, j);
+      arm_moment += sk.segment_mass[j] * SegmentCom(sk, *model, j);
     }
   }
-  const Vec3 com = CenterOfMass(sk, model);
-  if (arm_mass <= 0.0) return 0.0;
-  const Vec3 shoulder = model.joint_positions[Index(Joint::kLShoulder)];
-  const Vec3 c = arm_moment / arm_mass - shoulder;  // arm CoM from the shoulder
-  // rotating the arms by d about X moves their CoM's z to shoulder.z + c.y sin d + c.z cos d
-  const double needed = (target_z * sk.total_mass - (com.z() * sk.total_mass - arm_moment.z())) / arm_mass - shoulder.z();
-  const double radius = std::hypot(c.y(), c.z());
-  const double phase = std::atan2(c.z(), c.y());
-  const double a = std::asin(std::clamp(needed / radius, -1.0, 1.0));
-  double best = 0.0, best_cost = 1e9;
-  for (double candidate : {a - phase, kPi - a - phase}) {
-    const double d = std::remainder(candidate, 2.0 * kPi);
-    const double clamped = std::clamp(d, -kShoulderMax, -kShoulderMin);
-    const double cost = std::abs(clamped - previous) + 10.0 * std::abs(clamped - d);
-    if (cost < best_cost) {
-      best_cost = cost;
-      best = clamped;
+  // both shoulders share y and z, so the arms turn about one lateral axis
+  const Vec3 shoulder = model->joint_positions[Index(Joint::kLShoulder)];
+  Vec3 c = Vec3::Zero();  // arm CoM from the shoulder (y, z)
+  double best = 0.0;
+  if (arm_mass > 0.0) {
+    c = arm_moment / arm_mass - shoulder;
+    c.x() = 0.0;
+  }
+  if (fixed) {
+    best = *fixed;
+  } else if (arm_mass > 0.0) {
+    // turning the arms by d about X moves their CoM's z to shoulder.z + c.y sin d + c.z cos d
+    const double needed = (target_z * sk.total_mass - (com->z() * sk.total_mass - arm_moment.z())) / arm_mass - shoulder.z();
+    const double radius = std::hypot(c.y(), c.z());
+    const double phase = std::atan2(c.z(), c.y());
+    const double a = std::asin(std::clamp(needed / radius, -1.0, 1.0));
+    double best_cost = 1e9;
+    for (double candidate : {a - phase, kPi - a - phase}) {
+      const double d = std::remainder(candidate, 2.0 * kPi);
+      const double clamped = std::clamp(d, -kShoulderMax, -kShoulderMin);
+      const double cost = std::abs(clamped - previous) + 10.0 * std::abs(clamped - d);
+      if (cost < best_cost) {
+        best_cost = cost;
+        best = clamped;
+      }
     }
   }
+  if (best == 0.0) return best;
+  // turn the arm joints and hand sites about the shoulders; pitches commute, so world
+  // orientations gain the same rotation on the right
+  const Quat turn = PitchRotation(best);
+  const double cd = std::cos(best), sd = std::sin(best);
+  auto rotate = [&](Vec3* p) {
+    const double y = p->y() - shoulder.y(), z = p->z() - shoulder.z();
+    p->y() = shoulder.y() + cd * y - sd * z;
+    p->z() = shoulder.z() + sd * y + cd * z;
+  };
+  for (Joint first : {Joint::kLShoulder, Joint::kRShoulder}) {
+    pose->rotations[Index(first)] = turn;
+    for (int j = Index(first); j < Index(first) + 3; ++j) {
+      if (j > Index(first)) rotate(&model->joint_positions[j]);
+      model->joint_orientations[j] = model->joint_orientations[j] * turn;
+    }
+  }
+  rotate(&model->site_positions[Index(Site::kLHandTip)]);
+  rotate(&model->site_positions[Index(Site::kRHandTip)]);
+  const Vec3 turned(0.0, cd * c.y() - sd * c.z(), sd * c.y() + cd * c.z());
+  *com += (arm_mass / sk.total_mass) * (turned - c);
   return best;
+}
+
+// shoulder pitch that holds the CoM at `target_z` (see ArmsForCom)
+double SolveArms(const SagittalRig& rig, const SquatKey& k, double target_z, double previous) {
+  Pose pose;
+  ModelPose model;
+  Vec3 com;
+  return ArmsForCom(rig, k, target_z, previous, nullptr, &pose, &model, &com);
 }
 
 double ComZ(const SagittalRig& rig, const SquatKey& k, double shoulder) {
@@ -205,7 +244,11 @@ std::vector<double> SquatParams::ToValues() const {
   return {hip_height, ankle_dorsiflexion, arm_flexion, duration, double(int(easing))};
 }
 
-Expected<Clip> GenerateSquat(const Skeleton& skeleton, const SquatParams& params, const GenerateOptions& options) {
+namespace {
+
+// squat, or its frames stored in reverse order (rise) without a second pass over the frames
+Expected<Clip> Generate(const Skeleton& skeleton, const SquatParams& params, const GenerateOptions& options,
+                        bool reverse) {
   const std::vector<double> values = params.ToValues();
   for (std::size_t i = 0; i < values.size(); ++i) {
     const ParamSpec& spec = kSpecs[i];
@@ -229,7 +272,7 @@ Expected<Clip> GenerateSquat(const Skeleton& skeleton, const SquatParams& params
   clip.fps = options.fps;
   clip.skeleton = skeleton;
   const int n = FrameIntervals(params.duration, options.fps);
-  clip.frames.reserve(n + 1);
+  clip.frames.resize(n + 1);
   MotionRecord record;
   record.motion = "squat";
   for (std::size_t i = 0; i < values.size(); ++i) {
@@ -246,7 +289,6 @@ Expected<Clip> GenerateSquat(const Skeleton& skeleton, const SquatParams& params
   clip.keyframes.push_back({n, "K2", 0});
 
   const std::uint32_t feet = detail::FeetFlatContacts();
-  Pose pose;
   double shoulder = 0.0;
   const double hip_z0 = rig.ankle_rest.x();
   const double hip_z1 = detail::HipFromLegAngles(rig, rig.ankle_rest, solution.bottom.thigh, solution.bottom.shank).x();
@@ -259,21 +301,37 @@ Expected<Clip> GenerateSquat(const Skeleton& skeleton, const SquatParams& params
     const double hip_z = detail::HipFromLegAngles(rig, rig.ankle_rest, k.thigh, k.shank).x();
     k.lean = solution.bottom.lean * std::clamp((hip_z - hip_z0) / (hip_z1 - hip_z0), 0.0, 1.0);
     // the arms hold the CoM at its standing position; the last frame uses the solved bottom
-    shoulder = i == n ? solution.shoulder_bottom : i == 0 ? 0.0 : SolveArms(rig, k, solution.com_z, shoulder);
-    detail::BuildPose(rig, PoseOf(rig, k, shoulder), &pose);
-    detail::AppendFrame(&clip, pose, i / options.fps, feet, 0, 0);
+    const int slot = reverse ? n - i : i;
+    ClipFrame& frame = clip.frames[slot];
+    const double hanging = 0.0;
+    const double* fixed = i == n ? &solution.shoulder_bottom : i == 0 ? &hanging : nullptr;
+    shoulder = ArmsForCom(rig, k, solution.com_z, shoulder, fixed, &frame.pose, &frame.model, &frame.com);
+    frame.time = slot / options.fps;
+    frame.contacts = feet;
+  }
+  if (reverse) {
+    // the labels follow their frames (see ReverseClip)
+    for (Keyframe& k : clip.keyframes) k.frame = n - k.frame;
+    std::reverse(clip.keyframes.begin(), clip.keyframes.end());
+    clip.motions.front().motion = "rise";
   }
   return clip;
 }
 
+}  // namespace
+
+Expected<Clip> GenerateSquat(const Skeleton& skeleton, const SquatParams& params, const GenerateOptions& options) {
+  return Generate(skeleton, params, options, false);
+}
+
 Expected<Clip> GenerateRise(const Skeleton& skeleton, const SquatParams& params, const GenerateOptions& options) {
-  auto down = GenerateSquat(skeleton, params, options);
-  if (!down) {
-    Error e = down.error();
+  auto up = Generate(skeleton, params, options, true);
+  if (!up) {
+    Error e = up.error();
     if (e.message.rfind("squat:", 0) == 0) e.message = "rise:" + e.message.substr(6);
     return e;
   }
-  return ReverseClip(*down, "rise");
+  return up;
 }
 
 }  // namespace imhap

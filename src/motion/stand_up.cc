@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <utility>
 
 #include "imhap/core/format.h"
 #include "sagittal_rig.h"
@@ -279,8 +280,11 @@ std::vector<double> StandUpParams::ToValues() const {
           k3_com_target, arm_raise, duration, double(int(easing))};
 }
 
-Expected<Clip> GenerateStandUp(const Skeleton& skeleton, const StandUpParams& params,
-                               const GenerateOptions& options) {
+namespace {
+
+// stand-up, or its frames in reverse order (sit-down) without a second pass over the frames
+Expected<Clip> Generate(const Skeleton& skeleton, const StandUpParams& params, const GenerateOptions& options,
+                        bool reverse) {
   // static ranges first, so a typed API call gets the same messages as the command line
   const std::vector<double> values = params.ToValues();
   for (std::size_t i = 0; i < values.size(); ++i) {
@@ -333,10 +337,15 @@ Expected<Clip> GenerateStandUp(const Skeleton& skeleton, const StandUpParams& pa
   chair.width = 0.45;
   clip.chairs.push_back(chair);
 
+  // leg angles of each keyframe, interpolated off the seat
+  std::array<TwoLinkSolution, 4> legs;
+  for (int k = 0; k < 4; ++k) {
+    legs[k] = SolveTwoLink(solution.keys[k].hip, solution.keys[k].ankle, rig.thigh, rig.shank, true);
+  }
   const std::uint32_t feet = detail::FeetFlatContacts();
   const std::uint32_t seated = feet | ContactBit(Site::kLIschialTuberosity) | ContactBit(Site::kRIschialTuberosity);
-  Pose pose;
-  for (int i = 0; i <= n; ++i) {
+  for (int step = 0; step <= n; ++step) {
+    const int i = reverse ? n - step : step;
     int phase = 0;
     while (phase < 2 && i >= key_frames[phase + 1]) ++phase;
     const SymmetricPose& a = solution.keys[phase];
@@ -349,8 +358,8 @@ Expected<Clip> GenerateStandUp(const Skeleton& skeleton, const StandUpParams& pa
     } else {
       // off the seat: leg angles interpolate, so knee flexion and dorsiflexion stay between
       // their keyframe values
-      const TwoLinkSolution la = SolveTwoLink(a.hip, a.ankle, rig.thigh, rig.shank, true);
-      const TwoLinkSolution lb = SolveTwoLink(b.hip, b.ankle, rig.thigh, rig.shank, true);
+      const TwoLinkSolution& la = legs[phase];
+      const TwoLinkSolution& lb = legs[phase + 1];
       s.hip = detail::HipFromLegAngles(rig, a.ankle, Lerp(la.upper_pitch, lb.upper_pitch, t),
                                        Lerp(la.lower_pitch, lb.lower_pitch, t));
     }
@@ -362,24 +371,39 @@ Expected<Clip> GenerateStandUp(const Skeleton& skeleton, const StandUpParams& pa
       s.shoulder = Lerp(a.shoulder, b.shoulder, t);  // off the thighs, K1 to K2; down, K3 to K4
       s.elbow = Lerp(a.elbow, b.elbow, t);
     }
-    detail::BuildPose(rig, s, &pose);
     // the sitting bones touch the seat while the hips are at seat height (until K2, or before it
     // where K2 had to lift the pelvis off the seat)
     const bool on_seat = i <= key_frames[1] && s.hip.y() <= solution.keys[0].hip.y() + 1e-6;
-    detail::AppendFrame(&clip, pose, i / options.fps, on_seat ? seated : feet, 0, i == n ? 2 : phase);
+    detail::AppendFrame(&clip, rig, s, step / options.fps, on_seat ? seated : feet, 0, i == n ? 2 : phase);
+  }
+  if (reverse) {
+    // the labels follow their frames (see ReverseClip)
+    for (Keyframe& k : clip.keyframes) k.frame = n - k.frame;
+    std::reverse(clip.keyframes.begin(), clip.keyframes.end());
+    MotionRecord& m = clip.motions.front();
+    m.motion = "sit-down";
+    for (ComTarget& t : m.com_targets) t.frame = n - t.frame;
+    std::reverse(m.com_targets.begin(), m.com_targets.end());
   }
   return clip;
 }
 
+}  // namespace
+
+Expected<Clip> GenerateStandUp(const Skeleton& skeleton, const StandUpParams& params,
+                               const GenerateOptions& options) {
+  return Generate(skeleton, params, options, false);
+}
+
 Expected<Clip> GenerateSitDown(const Skeleton& skeleton, const StandUpParams& params,
                                const GenerateOptions& options) {
-  auto up = GenerateStandUp(skeleton, params, options);
-  if (!up) {
-    Error e = up.error();
+  auto down = Generate(skeleton, params, options, true);
+  if (!down) {
+    Error e = down.error();
     if (e.message.rfind("stand-up:", 0) == 0) e.message = "sit-down:" + e.message.substr(9);
     return e;
   }
-  return ReverseClip(*up, "sit-down");
+  return down;
 }
 
 }  // namespace imhap

@@ -91,6 +91,6 @@ Status AppendClip(Clip* clip, const Clip& next, double max_jump = 1e-3);
 
 // Reverses a clip frame for frame (times run forward again; keyframe and phase labels follow
 // their frames). sit-down is stand-up reversed, rise is squat reversed.
-Clip ReverseClip(const Clip& clip, const std::string& motion_name);
+Clip ReverseClip(Clip clip, const std::string& motion_name);
 
 }  // namespace imhap

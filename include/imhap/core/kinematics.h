@@ -59,6 +59,12 @@ struct SagittalPose {
 // the whole pose.
 void LiftToPose(const SagittalPose& sagittal, double root_x, double heading, Pose* pose);
 
+// LiftToPose followed by ForwardKinematics and CenterOfMass, computed with one half-angle sine
+// and cosine per distinct joint angle (rotations about X compose as complex products): the
+// fast path of every sagittal generator. Writes `pose` and `model`, returns the CoM (m, world).
+Vec3 SagittalForwardKinematics(const Skeleton& skeleton, const SagittalPose& sagittal, double root_x,
+                               double heading, Pose* pose, ModelPose* model);
+
 // Pitch of a link whose rest direction points straight down (-Y) so that it points along `d`
 // (a (z, y) vector): a down vector pitched by p points to (-sin p, -cos p).
 inline double PitchOfDownLink(const Vec2& d) { return std::atan2(-d.x(), -d.y()); }

@@ -1,0 +1,77 @@
+// Generation time of each motion clip at 60 fps for the default body, per clip and per frame,
+// and the cost of the kinematic building blocks. See bench/README.md.
+#include <benchmark/benchmark.h>
+
+#include "imhap/core/body.h"
+#include "imhap/core/kinematics.h"
+#include "imhap/io/bvh.h"
+#include "imhap/io/clip_json.h"
+#include "imhap/motion/motion.h"
+
+namespace {
+
+using namespace imhap;
+
+const Skeleton& DefaultBody() {
+  static const Skeleton skeleton = *BuildSkeleton(*MakePresetBody("adult-male"));
+  return skeleton;
+}
+
+void BM_Generate(benchmark::State& state, const char* motion) {
+  const Skeleton& skeleton = DefaultBody();
+  std::size_t frames = 0;
+  for (auto _ : state) {
+    auto clip = GenerateMotion(motion, skeleton, {}, GenerateOptions{60.0});
+    if (!clip) state.SkipWithError(clip.error().message.c_str());
+    frames = clip->frames.size();
+    benchmark::DoNotOptimize(clip->frames.back().com);
+  }
+  state.SetItemsProcessed(int64_t(state.iterations() * frames));
+  state.counters["frames"] = double(frames);
+  state.counters["ns_per_frame"] = benchmark::Counter(double(state.iterations() * frames),
+                                                      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK_CAPTURE(BM_Generate, stand_up, "stand-up")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Generate, sit_down, "sit-down")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Generate, squat, "squat")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Generate, rise, "rise")->Unit(benchmark::kMicrosecond);
+
+void BM_ForwardKinematics(benchmark::State& state) {
+  const Skeleton& skeleton = DefaultBody();
+  Pose pose = Pose::Rest(skeleton);
+  for (int j = 0; j < kJointCount; ++j) pose.rotations[j] = PitchRotation(0.01 * j);
+  ModelPose model;
+  for (auto _ : state) {
+    ForwardKinematics(skeleton, pose, &model);
+    benchmark::DoNotOptimize(model.site_positions[0]);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ForwardKinematics);
+
+void BM_CenterOfMass(benchmark::State& state) {
+  const Skeleton& skeleton = DefaultBody();
+  ModelPose model;
+  ForwardKinematics(skeleton, Pose::Rest(skeleton), &model);
+  for (auto _ : state) benchmark::DoNotOptimize(CenterOfMass(skeleton, model));
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_CenterOfMass);
+
+void BM_WriteJson(benchmark::State& state) {
+  const Clip clip = *GenerateMotion("stand-up", DefaultBody(), {}, GenerateOptions{60.0});
+  for (auto _ : state) benchmark::DoNotOptimize(ClipToJson(clip).size());
+  state.SetItemsProcessed(int64_t(state.iterations() * clip.frames.size()));
+}
+BENCHMARK(BM_WriteJson)->Unit(benchmark::kMicrosecond);
+
+void BM_WriteBvh(benchmark::State& state) {
+  const Clip clip = *GenerateMotion("stand-up", DefaultBody(), {}, GenerateOptions{60.0});
+  for (auto _ : state) benchmark::DoNotOptimize(ClipToBvh(clip).size());
+  state.SetItemsProcessed(int64_t(state.iterations() * clip.frames.size()));
+}
+BENCHMARK(BM_WriteBvh)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
