@@ -1,0 +1,40 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+function(imhap_test name)
+  add_executable(${name} ${ARGN})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(${name} PRIVATE imhap_io GTest::gtest_main imhap_warnings)
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST)
+endfunction()
+
+imhap_test(core_tests
+  core/body_test.cc core/clip_test.cc core/curves_test.cc core/fast_math_test.cc core/kinematics_test.cc
+  core/quality_test.cc core/rom_test.cc core/skeleton_test.cc)
+imhap_test(motion_tests motion/motion_test.cc motion/params_test.cc motion/squat_test.cc motion/stand_up_test.cc)
+imhap_test(io_tests io/atomic_file_test.cc io/body_json_test.cc io/bvh_test.cc io/clip_json_test.cc)
+
+# an independent BVH reader for the round-trip test, when Assimp is installed
+find_package(assimp QUIET)
+if(assimp_FOUND)
+  target_compile_definitions(io_tests PRIVATE IMHAP_HAVE_ASSIMP=1)
+  target_link_libraries(io_tests PRIVATE assimp::assimp)
+endif()
+
+imhap_test(cli_tests cli/cli_test.cc)
+target_compile_definitions(cli_tests PRIVATE IMHAP_CLI="$<TARGET_FILE:imhap>"
+                                             IMHAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(cli_tests imhap)
+
+# every public header compiles on its own
+file(GLOB_RECURSE public_headers RELATIVE ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/include/imhap/*.h)
+set(header_sources)
+foreach(header ${public_headers})
+  string(REPLACE "/" "_" stem ${header})
+  set(source ${CMAKE_CURRENT_BINARY_DIR}/headers/${stem}.cc)
+  file(WRITE ${source}.in "#include \"${header}\"\n")
+  configure_file(${source}.in ${source} COPYONLY)
+  list(APPEND header_sources ${source})
+endforeach()
+add_library(imhap_header_check OBJECT ${header_sources})
+target_link_libraries(imhap_header_check PRIVATE imhap_core imhap_warnings)

@@ -322,6 +322,7 @@ int main(int argc, char** argv) {
   check->add_option("--max-skate-mm", thresholds.skate_mm, "foot skate limit")->capture_default_str();
   check->add_option("--max-penetration-mm", thresholds.penetration_mm, "floor penetration limit")->capture_default_str();
   check->add_option("--max-com-outside-mm", thresholds.com_outside_mm, "CoM outside support limit")->capture_default_str();
+  check->add_option("--max-bone-drift-m", thresholds.bone_drift_m, "bone length drift limit")->capture_default_str();
   check->add_option("--max-com-target-mm", thresholds.com_target_mm, "CoM to keyframe target limit")->capture_default_str();
 
   std::string demo_folder = "out";

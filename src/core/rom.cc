@@ -36,9 +36,10 @@ std::optional<RomLimit> FindRomLimit(Joint joint) {
 }
 
 double PitchOf(const Quat& q) {
-  // R = Rz(a) Rx(b) Ry(c) has R(2,1) = sin b
+  // R = Rx(a) Rz(b) Ry(c) has R(2,1) = sin a cos b and R(1,1) = cos a cos b, cos b >= 0, so the
+  // pitch a covers the full circle (flexion beyond 90 degrees included)
   const Eigen::Matrix3d r = q.toRotationMatrix();
-  return std::asin(std::clamp(r(2, 1), -1.0, 1.0));
+  return std::atan2(r(2, 1), r(1, 1));
 }
 
 double AnatomicalAngleDegrees(Joint joint, const Quat& local_rotation) {

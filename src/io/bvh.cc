@@ -10,38 +10,48 @@
 namespace imhap {
 namespace {
 
-// R = Rz(z) * Rx(x) * Ry(y); returns (z, x, y) in radians
-Vec3 EulerZXY(const Quat& q) {
+// joints: R = Rx(a) * Rz(b) * Ry(c), flexion first so that it may exceed 90 degrees; returns
+// (a, b, c) in radians
+Vec3 EulerXZY(const Quat& q) {
   const Eigen::Matrix3d r = q.normalized().toRotationMatrix();
-  const double x = std::asin(std::clamp(r(2, 1), -1.0, 1.0));
-  double z, y;
-  if (std::abs(r(2, 1)) < 1.0 - 1e-12) {
-    z = std::atan2(-r(0, 1), r(1, 1));
-    y = std::atan2(-r(2, 0), r(2, 2));
-  } else {  // gimbal lock: put everything in z
-    z = std::atan2(r(1, 0), r(0, 0));
-    y = 0.0;
+  const double b = std::asin(std::clamp(-r(0, 1), -1.0, 1.0));
+  if (std::abs(r(0, 1)) > 1.0 - 1e-12) {  // gimbal lock: put everything in x
+    return Vec3(std::atan2(-r(1, 2), r(2, 2)), b, 0.0);
   }
-  return Vec3(z, x, y);
+  return Vec3(std::atan2(r(2, 1), r(1, 1)), b, std::atan2(r(0, 2), r(0, 0)));
+}
+
+// the root: R = Ry(a) * Rx(b) * Rz(c), heading first; returns (a, b, c) in radians
+Vec3 EulerYXZ(const Quat& q) {
+  const Eigen::Matrix3d r = q.normalized().toRotationMatrix();
+  const double b = std::asin(std::clamp(-r(1, 2), -1.0, 1.0));
+  if (std::abs(r(1, 2)) > 1.0 - 1e-12) {  // gimbal lock: put everything in y
+    return Vec3(std::atan2(-r(2, 0), r(0, 0)), b, 0.0);
+  }
+  return Vec3(std::atan2(r(0, 2), r(2, 2)), b, std::atan2(r(1, 0), r(1, 1)));
 }
 
 double Unwrap(double angle, double previous) {
   return angle + 2.0 * kPi * std::round((previous - angle) / (2.0 * kPi));
 }
 
-void AppendNumber(std::string* out, double v) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.6f", std::abs(v) < 5e-7 ? 0.0 : v);
+// fixed decimals: 6 for centimetres and degrees, 8 for metres (both 1e-8 m)
+void AppendNumber(std::string* out, double v, int decimals) {
+  char buffer[48];
+  const double tiny = 0.5 * std::pow(10.0, -decimals);
+  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, std::abs(v) < tiny ? 0.0 : v);
   *out += buffer;
 }
 
-void AppendVec(std::string* out, const Vec3& v, double scale) {
-  AppendNumber(out, v.x() * scale);
+void AppendVec(std::string* out, const Vec3& v, double scale, int decimals = 6) {
+  AppendNumber(out, v.x() * scale, decimals);
   *out += ' ';
-  AppendNumber(out, v.y() * scale);
+  AppendNumber(out, v.y() * scale, decimals);
   *out += ' ';
-  AppendNumber(out, v.z() * scale);
+  AppendNumber(out, v.z() * scale, decimals);
 }
+
+int DecimalsFor(double scale) { return scale == 1.0 ? 8 : 6; }
 
 // the End Site of each leaf joint
 int EndSiteOf(int joint) {
@@ -59,15 +69,15 @@ void WriteJoint(const Skeleton& sk, int joint, int depth, double scale, std::str
   const std::string indent(depth, '\t');
   *out += indent + (joint == 0 ? "ROOT " : "JOINT ") + std::string(kJointNames[joint]) + "\n" + indent + "{\n";
   *out += indent + "\tOFFSET ";
-  AppendVec(out, joint == 0 ? Vec3::Zero() : sk.offsets[joint], scale);
-  *out += "\n" + indent + (joint == 0 ? "\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
-                                      : "\tCHANNELS 3 Zrotation Xrotation Yrotation\n");
+  AppendVec(out, joint == 0 ? Vec3::Zero() : sk.offsets[joint], scale, DecimalsFor(scale));
+  *out += "\n" + indent + (joint == 0 ? "\tCHANNELS 6 Xposition Yposition Zposition Yrotation Xrotation Zrotation\n"
+                                      : "\tCHANNELS 3 Xrotation Zrotation Yrotation\n");
   for (int child = joint + 1; child < kJointCount; ++child) {
     if (kJointParents[child] == joint) WriteJoint(sk, child, depth + 1, scale, out);
   }
   if (const int site = EndSiteOf(joint); site >= 0) {
     *out += indent + "\tEnd Site\n" + indent + "\t{\n" + indent + "\t\tOFFSET ";
-    AppendVec(out, sk.site_offsets[site], scale);
+    AppendVec(out, sk.site_offsets[site], scale, DecimalsFor(scale));
     *out += "\n" + indent + "\t}\n";
   }
   *out += indent + "}\n";
@@ -132,9 +142,10 @@ std::string ClipToBvh(const Clip& clip, const BvhWriteOptions& options) {
   std::array<Vec3, kJointCount> previous;
   previous.fill(Vec3::Zero());
   for (const ClipFrame& frame : clip.frames) {
-    AppendVec(&out, frame.pose.root_translation, scale);
+    AppendVec(&out, frame.pose.root_translation, scale, DecimalsFor(scale));
     for (int j : order) {
-      Vec3 e = EulerZXY(frame.pose.rotations[j]);
+      // the outer two angles are unwrapped for continuity; the middle one stays within +-90
+      Vec3 e = j == 0 ? EulerYXZ(frame.pose.rotations[j]) : EulerXZY(frame.pose.rotations[j]);
       e.x() = Unwrap(e.x(), previous[j].x());
       e.z() = Unwrap(e.z(), previous[j].z());
       previous[j] = e;

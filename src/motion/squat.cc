@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <utility>
 
 #include "imhap/core/format.h"
@@ -83,6 +84,13 @@ double ArmsForCom(const SagittalRig& rig, const SquatKey& k, double target_z, do
     c = arm_moment / arm_mass - shoulder;
     c.x() = 0.0;
   }
+  // the arms never swing behind hanging, and stay high enough for the fingertips to clear the
+  // floor: a lower bound on their elevation, an upper bound on the local pitch
+  const double arm_length = sk.segment_length[Index(Joint::kLShoulder)] + sk.segment_length[Index(Joint::kLElbow)] +
+                            sk.segment_length[Index(Joint::kLRadiocarpal)];
+  const double clearance = std::clamp((shoulder.y() - 0.02) / arm_length, -1.0, 1.0);
+  const double min_elevation = clearance < 1.0 ? std::acos(clearance) : 0.0;
+  const double max_pitch = std::min(-kShoulderMin, -k.lean - min_elevation);
   if (fixed) {
     best = *fixed;
   } else if (arm_mass > 0.0) {
@@ -94,7 +102,7 @@ double ArmsForCom(const SagittalRig& rig, const SquatKey& k, double target_z, do
     double best_cost = 1e9;
     for (double candidate : {a - phase, kPi - a - phase}) {
       const double d = std::remainder(candidate, 2.0 * kPi);
-      const double clamped = std::clamp(d, -kShoulderMax, -kShoulderMin);
+      const double clamped = std::clamp(d, -kShoulderMax, max_pitch);
       const double cost = std::abs(clamped - previous) + 10.0 * std::abs(clamped - d);
       if (cost < best_cost) {
         best_cost = cost;
@@ -138,19 +146,14 @@ double ComZ(const SagittalRig& rig, const SquatKey& k, double shoulder) {
   return detail::ComOf(rig, PoseOf(rig, k, shoulder)).z();
 }
 
-// K2 leg angles for a hip height; error when the legs cannot place the hips there
-Expected<SquatKey> LegsAt(const SagittalRig& rig, double hip_height, double dorsiflexion) {
+// legs standing on the rest ankles with the shins tilted forward by `shank` (rad) and the hips
+// at `hip_height`, behind the knees; nullopt when the thighs cannot reach that height
+std::optional<SquatKey> LegsAt(const SagittalRig& rig, double hip_height, double shank) {
   SquatKey k;
-  const double ankle_y = rig.ankle_rest.y();
-  // the knees go forward by the dorsiflexion unless the squat is too shallow for it
-  const double cos_cap = std::clamp((hip_height - rig.thigh - ankle_y) / rig.shank, -1.0, 1.0);
-  k.shank = std::min(dorsiflexion, std::acos(cos_cap));
-  const Vec2 knee = rig.ankle_rest + rig.shank * Vec2(std::sin(k.shank), std::cos(k.shank));
+  k.shank = shank;
+  const Vec2 knee = rig.ankle_rest + rig.shank * Vec2(std::sin(shank), std::cos(shank));
   const double drop = hip_height - knee.y();
-  if (std::abs(drop) > rig.thigh) {
-    return Infeasible("hip_height = " + FormatNumber(hip_height) + " m cannot be reached by the legs");
-  }
-  // hips behind the knees
+  if (std::abs(drop) > rig.thigh) return std::nullopt;
   k.thigh = std::atan2(-std::sqrt(rig.thigh * rig.thigh - drop * drop), drop);
   return k;
 }
@@ -158,52 +161,77 @@ Expected<SquatKey> LegsAt(const SagittalRig& rig, double hip_height, double dors
 struct Solution {
   SquatKey bottom;
   double shoulder_bottom = 0.0;
-  double com_z = 0.0;  // standing CoM, held every frame
+  double standing_z = 0.0;  // CoM forward coordinate when standing
+  double target_z = 0.0;    // CoM forward coordinate at the bottom
 };
+
+// where along the foot (heel 0, toe tip 1) the CoM ends at the bottom: ahead of its standing
+// place (about 0.17), so that the support keeps a margin on both sides
+constexpr double kBottomComTarget = 0.35;
 
 Expected<Solution> Solve(const SagittalRig& rig, const SquatParams& p) {
   Solution out;
   const double standing = rig.hip_standing_height;
   if (p.hip_height > standing - 0.01) {
     return Infeasible("hip_height = " + FormatNumber(p.hip_height) + " m is not below the standing hip height of " +
-                      FormatFixed(standing, 3) + " m; hip_height must be within [lowest balanced, " +
-                      FormatFixed(standing - 0.01, 3) + "] m for this body");
+                      FormatFixed(standing, 3) + " m");
   }
-  out.com_z = ComZ(rig, SquatKey{}, 0.0);
-  auto legs = LegsAt(rig, p.hip_height, DegreesToRadians(p.ankle_dorsiflexion));
-  if (!legs) return legs.error();
-  SquatKey k = *legs;
-  const double knee_flexion = RadiansToDegrees(k.shank - k.thigh);
-  if (knee_flexion > kKneeFlexionLimit) {
-    return Infeasible("hip_height = " + FormatNumber(p.hip_height) + " m needs knee flexion " +
-                      FormatFixed(knee_flexion, 1) + " deg, beyond the 140 deg limit");
-  }
-  const double tilt_max = std::max(0.0, DegreesToRadians(kHipFlexionLimit) + k.thigh);
-  const double lean_max = std::min(DegreesToRadians(80.0), tilt_max + DegreesToRadians(kLumbarFlexionLimit));
+  out.standing_z = ComZ(rig, SquatKey{}, 0.0);
+  out.target_z = rig.heel_z + kBottomComTarget * (rig.toe_z - rig.heel_z);
+  // the knees go forward as far as balance needs, up to ankle_dorsiflexion (and no further than
+  // the thighs reach down to the hip height)
+  const double reach = std::clamp((p.hip_height - rig.thigh - rig.ankle_rest.y()) / rig.shank, -1.0, 1.0);
+  const double shank_max = std::min(DegreesToRadians(p.ankle_dorsiflexion), std::acos(reach));
+  auto legs_max = LegsAt(rig, p.hip_height, shank_max);
+  if (!legs_max) return Infeasible("hip_height = " + FormatNumber(p.hip_height) + " m cannot be reached by the legs");
   // arm_flexion is the arms' elevation in the world: the local shoulder pitch subtracts the lean
   auto shoulder_for = [&](double lean) { return -DegreesToRadians(p.arm_flexion) - lean; };
-  k.lean = 0.0;
-  const double shoulder = shoulder_for(0.0);
-  if (ComZ(rig, k, shoulder) >= out.com_z) {
-    // balanced without leaning: the arms alone hold the CoM
-    out.shoulder_bottom = SolveArms(rig, k, out.com_z, shoulder);
+  auto com_with_shank = [&](double shank) {
+    auto k = LegsAt(rig, p.hip_height, shank);
+    return k ? ComZ(rig, *k, shoulder_for(0.0)) : -1e9;
+  };
+  SquatKey k;
+  const double shank_min = std::max(0.0, -std::acos(reach));  // 0 unless the legs cannot reach
+  if (com_with_shank(shank_min) >= out.target_z) {
+    // shallow: knees over the ankles, no lean; the arms alone place the CoM
+    k = *LegsAt(rig, p.hip_height, shank_min);
+    out.shoulder_bottom = SolveArms(rig, k, out.target_z, shoulder_for(0.0));
+  } else if (com_with_shank(shank_max) >= out.target_z) {
+    const double shank = detail::SolveIncreasing(com_with_shank, shank_min, shank_max, out.target_z);
+    k = *LegsAt(rig, p.hip_height, shank);
+    out.shoulder_bottom = shoulder_for(0.0);
   } else {
+    // deep: knees as far forward as allowed, and the trunk leans
+    k = *legs_max;
+    const double tilt_max = std::max(0.0, DegreesToRadians(kHipFlexionLimit) + k.thigh);
+    const double lean_max = std::min(DegreesToRadians(80.0), tilt_max + DegreesToRadians(kLumbarFlexionLimit));
     SquatKey most = k;
     most.lean = lean_max;
-    if (ComZ(rig, most, shoulder_for(lean_max)) < out.com_z) {
+    const double reachable = ComZ(rig, most, shoulder_for(lean_max));
+    if (reachable < out.target_z) {
+      // a deep squat keeps the CoM where it stands, nearer the heels
+      out.target_z = out.standing_z;
+    }
+    if (reachable < out.target_z) {
       return Infeasible("hip_height = " + FormatNumber(p.hip_height) +
                         " m cannot be balanced with the heels down: with the knees forward by ankle_dorsiflexion " +
                         FormatNumber(p.ankle_dorsiflexion) + " deg, the arms at " + FormatNumber(p.arm_flexion) +
                         " deg and the trunk leaning " + FormatFixed(RadiansToDegrees(lean_max), 1) +
-                        " deg (the most the hip and lumbar limits allow, at most 80) the centre of mass stays behind its standing position; "
-                        "heel lift is not implemented, so the squat is rejected");
+                        " deg (the most the hip and lumbar limits allow, at most 80) the centre of mass stays behind "
+                        "its standing place; a deeper squat needs the heels lifted, which is not implemented");
     }
     k.lean = detail::SolveIncreasing([&](double x) {
       SquatKey t = k;
       t.lean = x;
       return ComZ(rig, t, shoulder_for(x));
-    }, 0.0, lean_max, out.com_z);
+    }, 0.0, lean_max, out.target_z);
     out.shoulder_bottom = shoulder_for(k.lean);
+  }
+  const double knee_flexion = RadiansToDegrees(k.shank - k.thigh);
+  if (knee_flexion > kKneeFlexionLimit) {
+    return Infeasible("hip_height = " + FormatNumber(p.hip_height) + " m needs knee flexion " + FormatFixed(knee_flexion, 1) +
+                      " deg, beyond the 140 deg of the range-of-motion table; a deeper squat needs the heels lifted, "
+                      "which is not implemented");
   }
   out.bottom = k;
   Pose pose;
@@ -305,7 +333,27 @@ Expected<Clip> Generate(const Skeleton& skeleton, const SquatParams& params, con
     ClipFrame& frame = clip.frames[slot];
     const double hanging = 0.0;
     const double* fixed = i == n ? &solution.shoulder_bottom : i == 0 ? &hanging : nullptr;
-    shoulder = ArmsForCom(rig, k, solution.com_z, shoulder, fixed, &frame.pose, &frame.model, &frame.com);
+    // the CoM moves from where it stands to its place at the bottom as the hips go down
+    const double target_z = Lerp(solution.standing_z, solution.target_z, t);
+    const double previous = shoulder;
+    shoulder = ArmsForCom(rig, k, target_z, previous, fixed, &frame.pose, &frame.model, &frame.com);
+    if (fixed == nullptr && frame.com.z() < target_z - 1e-9) {
+      // the arms alone fall short here: lean further, the arms solved at each trial lean
+      auto com_at = [&](double lean) {
+        SquatKey trial = k;
+        trial.lean = lean;
+        Pose pose;
+        ModelPose model;
+        Vec3 com;
+        ArmsForCom(rig, trial, target_z, previous, nullptr, &pose, &model, &com);
+        return com.z();
+      };
+      const double lean_limit = std::min(DegreesToRadians(80.0),
+                                         std::max(0.0, DegreesToRadians(kHipFlexionLimit) + k.thigh) +
+                                             DegreesToRadians(kLumbarFlexionLimit));
+      k.lean = detail::SolveIncreasing(com_at, k.lean, lean_limit, target_z);
+      shoulder = ArmsForCom(rig, k, target_z, previous, nullptr, &frame.pose, &frame.model, &frame.com);
+    }
     frame.time = slot / options.fps;
     frame.contacts = feet;
   }

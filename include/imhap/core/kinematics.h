@@ -79,8 +79,9 @@ struct TwoLinkSolution {
 };
 
 // Analytic two-link IK in the (z, y) plane from `root` to `target` with link lengths `upper`
-// and `lower` (m). `middle_forward` puts the middle joint on the +z side of the root-target line
-// (knees); false puts it behind (elbows). Out-of-reach targets give the straightest chain
+// and `lower` (m). `middle_forward` puts the middle joint counter-clockwise of the root-to-target
+// line in the (z, y) plane, which is ahead of it for a limb pointing down (knees); false puts it
+// clockwise, behind a limb pointing down (elbows). Out-of-reach targets give the straightest chain
 // pointing at the target.
 TwoLinkSolution SolveTwoLink(const Vec2& root, const Vec2& target, double upper, double lower,
                              bool middle_forward);

@@ -26,8 +26,8 @@ std::span<const RomLimit> RomLimits();
 // The limit of `joint`, nullopt for joints without one (humanoid_root).
 std::optional<RomLimit> FindRomLimit(Joint joint);
 
-// Pitch (rotation about X, radians) of a local rotation: the X angle of its Z-X-Y Euler
-// decomposition (exact for pure pitch rotations).
+// Pitch (rotation about X, radians, in (-pi, pi]) of a local rotation: the X angle of its
+// X-Z-Y Euler decomposition R = Rx * Rz * Ry (exact for pure pitch rotations).
 double PitchOf(const Quat& local_rotation);
 
 // Anatomical angle of `joint` (degrees) for a local rotation; uses the limit's sign convention.

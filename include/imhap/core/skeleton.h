@@ -100,6 +100,11 @@ std::optional<Site> FindSite(std::string_view name);
 // The immutable runtime skeleton. Built by BuildSkeleton (body.h) from a BodyDescription;
 // every member is in SI units and in the joint's rest frame (parallel to the world).
 struct Skeleton {
+  Skeleton() {
+    offsets.fill(Vec3::Zero());
+    segment_com.fill(Vec3::Zero());
+    site_offsets.fill(Vec3::Zero());
+  }
   std::string name;                                 // preset or file name
   double stature = 0.0;                             // m, rest height of skull_tip
   double total_mass = 0.0;                          // kg, sum of segment masses

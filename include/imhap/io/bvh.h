@@ -1,8 +1,9 @@
 // BVH (Biovision hierarchy) writing and reading.
 //
 // Written files: joints named as in H-Anim 2.0, the root with 6 channels (Xposition Yposition
-// Zposition Zrotation Xrotation Yrotation) and every other joint with 3 (Zrotation Xrotation
-// Yrotation), so a joint's rotation is Rz * Rx * Ry in degrees; Y up, the character facing +Z;
+// Zposition Yrotation Xrotation Zrotation: heading, then pitch, then roll) and every other joint
+// with 3 (Xrotation Zrotation Yrotation: flexion first, so that it may pass 90 degrees), each
+// rotation the product of the channels in their order, in degrees; Y up, the character facing +Z;
 // lengths in centimetres (default) or metres; End Sites at the toe tips, hand tips and skull top.
 // The root's OFFSET is zero and its position channels are world positions.
 #pragma once

@@ -1,14 +1,15 @@
 // Squat (paper §4.2) and rise (its reverse, frame for frame).
 //
 // Two keyframes: K1 standing; K2 the pelvis back and down until the hip joint centres are at
-// hip_height, the knees forward until the ankles dorsiflex by ankle_dorsiflexion (less when the
-// squat is shallow), the trunk leaning forward (solved) so that, with the arms raised forward
-// to arm_flexion, the CoM stays where it is when standing. Between them the leg angles and the
-// trunk are interpolated and the arm swing is solved in closed form every frame, so the CoM's
-// ground projection holds its standing position: it never leaves the feet.
-// Heels stay down. A hip height that cannot be balanced with the heels down (the ankle's
-// dorsiflexion limit keeps the knees back) is rejected, naming the lowest that works: heel lift
-// is not implemented.
+// hip_height, the arms raised forward to arm_flexion (their elevation from hanging), the CoM
+// over a point 35 % of the way from heel to toe. Balance is solved in that order of need: a
+// shallow squat only swings the arms; a deeper one moves the knees forward (ankle dorsiflexion,
+// up to ankle_dorsiflexion); the deepest also lean the trunk. Between the keyframes the leg
+// angles and the trunk are interpolated and the arm swing is solved in closed form every frame,
+// so that the CoM's ground projection moves steadily from its standing place to its place at
+// the bottom and never leaves the feet. Heels stay down: a hip height that would need the heels
+// lifted (knee flexion beyond the range-of-motion table, or no balance within the ankle's
+// dorsiflexion limit) is rejected, naming the range that works; heel lift is not implemented.
 #pragma once
 
 #include <span>
@@ -21,7 +22,7 @@ namespace imhap {
 
 struct SquatParams {
   double hip_height = 0.45;         // m, hip joint centres above the floor at the bottom
-  double ankle_dorsiflexion = 15.0; // deg, knees forward at the bottom (limit 20)
+  double ankle_dorsiflexion = 20.0; // deg, knees forward at the bottom (limit 20)
   double arm_flexion = 90.0;        // deg, shoulders at the bottom (90 = arms horizontal)
   double duration = 1.5;            // s
   Easing easing = Easing::kLinear;

@@ -1,0 +1,199 @@
+// Every documented command line, bad inputs included, run through the real imhap binary.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int code = 0;
+  std::string out, err;
+};
+
+std::string Slurp(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    folder_ = fs::temp_directory_path() /
+              ("imhap_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(folder_);
+    fs::create_directories(folder_);
+  }
+  void TearDown() override { fs::remove_all(folder_); }
+
+  // runs imhap in the test's folder
+  Result Run(const std::string& args) {
+    const std::string command = "cd '" + folder_.string() + "' && '" IMHAP_CLI "' " + args + " > stdout.txt 2> stderr.txt";
+    const int status = std::system(command.c_str());
+    Result r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = Slurp(folder_ / "stdout.txt");
+    r.err = Slurp(folder_ / "stderr.txt");
+    return r;
+  }
+  bool Exists(const std::string& name) const { return fs::exists(folder_ / name); }
+  // only the captured output is in the folder: nothing half-written
+  int OutputFiles() const {
+    int n = 0;
+    for (const auto& e : fs::directory_iterator(folder_)) {
+      const std::string name = e.path().filename().string();
+      if (name != "stdout.txt" && name != "stderr.txt") ++n;
+    }
+    return n;
+  }
+  fs::path folder_;
+};
+
+TEST_F(Cli, BodiesListsThePresets) {
+  Result r = Run("bodies");
+  EXPECT_EQ(r.code, 0);
+  for (const char* name : {"adult-male", "adult-female", "tall-adult", "short-adult", "child"}) {
+    EXPECT_NE(r.out.find(name), std::string::npos) << name;
+  }
+  r = Run("bodies --json");
+  ASSERT_EQ(r.code, 0);
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j.size(), 5u);
+  EXPECT_EQ(j[0]["name"], "adult-male");
+  EXPECT_EQ(j[0]["stature"], 1.75);
+}
+
+TEST_F(Cli, MotionsJsonDescribesEveryParameter) {
+  Result r = Run("motions --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j.size(), 4u);
+  EXPECT_EQ(j[0]["name"], "stand-up");
+  const auto& chair = j[0]["parameters"][0];
+  EXPECT_EQ(chair["name"], "chair_height");
+  EXPECT_EQ(chair["unit"], "m");
+  EXPECT_EQ(chair["default"], 0.45);
+  EXPECT_EQ(chair["min"], 0.15);
+  EXPECT_EQ(chair["max"], 1.2);
+  EXPECT_FALSE(chair["description"].get<std::string>().empty());
+  EXPECT_EQ(j[2]["name"], "squat");
+  EXPECT_EQ(j[2]["parameters"][0]["name"], "hip_height");
+  EXPECT_EQ(Run("motions").code, 0);
+}
+
+TEST_F(Cli, TheReadmeExamplesRun) {
+  Result r = Run("generate stand-up --set chair_height=0.45 --set sitting_depth=0.12 -o up.bvh");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(Exists("up.bvh"));
+  EXPECT_NE(r.out.find("wrote up.bvh: stand-up, 121 frames"), std::string::npos) << r.out;
+  r = Run("generate squat --set hip_height=0.40 --body child -o squat.json");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(Exists("squat.json"));
+  r = Run("generate sit-down --body adult-female --set body.pelvis.mass=20 --set chair_height=0.5 -o down.bvh");
+  EXPECT_EQ(r.code, 0) << r.err;
+  r = Run("generate stand-up -o up.json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = Run("check up.json");
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+  const auto report = nlohmann::json::parse(r.out);
+  EXPECT_EQ(report["passed"], true);
+  EXPECT_EQ(report["frames"], 121);
+  EXPECT_LT(report["foot_skate_mm"]["max"].get<double>(), 1.0);
+  ASSERT_EQ(report["com_targets"].size(), 2u);
+  EXPECT_LT(report["com_targets"][0]["distance_mm"].get<double>(), 2.0);
+  r = Run("generate rise --fps 30 --bvh-units m --stature 1.8 --mass 80 -o rise.bvh");
+  EXPECT_EQ(r.code, 0) << r.err;
+}
+
+TEST_F(Cli, OutputIsByteIdenticalForTheSameInput) {
+  ASSERT_EQ(Run("generate squat -o a.json").code, 0);
+  ASSERT_EQ(Run("generate squat -o b.json").code, 0);
+  ASSERT_EQ(Run("generate squat -o a.bvh").code, 0);
+  ASSERT_EQ(Run("generate squat -o b.bvh").code, 0);
+  EXPECT_EQ(Slurp(folder_ / "a.json"), Slurp(folder_ / "b.json"));
+  EXPECT_EQ(Slurp(folder_ / "a.bvh"), Slurp(folder_ / "b.bvh"));
+}
+
+TEST_F(Cli, BodyFilesAreRead) {
+  std::ofstream(folder_ / "me.json") << R"({"preset": "adult-male", "stature": 1.82, "segments": {"pelvis": {"mass": 12}}})";
+  Result r = Run("generate stand-up --body me.json -o me.json.bvh");
+  EXPECT_EQ(r.code, 0) << r.err;
+  std::ofstream(folder_ / "bad.json") << R"({"preset": "adult-male", "stature": })";
+  r = Run("generate stand-up --body bad.json -o x.bvh");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("bad.json: line 1, column"), std::string::npos) << r.err;
+  EXPECT_FALSE(Exists("x.bvh"));
+}
+
+TEST_F(Cli, BadInputsFailClearlyAndWriteNothing) {
+  struct Case {
+    const char* args;
+    const char* message;
+  };
+  const Case cases[] = {
+      {"generate moonwalk -o x.bvh", "unknown motion 'moonwalk' (motions: stand-up, sit-down, squat, rise)"},
+      {"generate stand-up --set height=1 -o x.bvh", "stand-up has no parameter 'height' (parameters: chair_height,"},
+      {"generate stand-up --set chair_height -o x.bvh", "--set 'chair_height' is malformed: expected name=value"},
+      {"generate stand-up --set chair_height=2 -o x.bvh", "stand-up: chair_height = 2 m is outside [0.15, 1.2] m"},
+      {"generate stand-up --set chair_height=tall -o x.bvh", "stand-up: chair_height = 'tall' is not a number"},
+      {"generate stand-up --set chair_height=1.0 -o x.bvh", "chair_height = 1 m is too high for this body"},
+      {"generate squat --set hip_height=0.15 -o x.bvh", "a deeper squat needs the heels lifted, which is not implemented"},
+      {"generate squat --body nobody.json -o x.bvh", "nobody.json: cannot be read"},
+      {"generate squat --body giant -o x.bvh", "unknown body preset 'giant'"},
+      {"generate squat --set body.wing.mass=3 -o x.bvh", "body.wing.mass: unknown segment 'wing'"},
+      {"generate squat --set body.pelvis.mass=-3 -o x.bvh", "body.pelvis.mass = -3 kg is outside [0, 400] kg"},
+      {"generate squat --set body.pelvis.mass=heavy -o x.bvh", "body.pelvis.mass = 'heavy' is not a number"},
+      {"generate squat --stature 4 -o x.bvh", "body.stature = 4 m is outside [0.5, 2.6] m"},
+      {"generate squat --fps 0 -o x.bvh", "fps = 0 is outside [1, 1000]"},
+      {"generate squat -o x.fbx", "-o x.fbx: unsupported output format (supported: .bvh, .json)"},
+      {"generate squat --bvh-units mm -o x.bvh", "--bvh-units mm: expected cm or m"},
+      {"generate squat -o missing/x.bvh", "missing/x.bvh: the folder missing does not exist"},
+      {"check nothing.json", "nothing.json: cannot be read"},
+      {"check up.bvh", "up.bvh: check reads imhap JSON clips (.json)"},
+  };
+  for (const Case& c : cases) {
+    const Result r = Run(c.args);
+    EXPECT_NE(r.code, 0) << c.args;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << "\n  stderr: " << r.err;
+    EXPECT_EQ(OutputFiles(), 0) << c.args;
+  }
+  EXPECT_NE(Run("generate").code, 0);
+  EXPECT_NE(Run("frobnicate").code, 0);
+}
+
+TEST_F(Cli, CheckFailsOnASkatingFoot) {
+  ASSERT_EQ(Run("generate squat -o s.json").code, 0);
+  // move the left heel of one frame by 5 mm, as a broken exporter might
+  auto clip = nlohmann::ordered_json::parse(Slurp(folder_ / "s.json"));
+  auto& heel = clip["frames"][10]["positions"]["l_heel"];
+  heel[2] = heel[2].get<double>() + 0.005;
+  std::ofstream(folder_ / "s.json") << clip.dump();
+  const Result r = Run("check s.json");
+  EXPECT_EQ(r.code, 1);
+  const auto report = nlohmann::json::parse(r.out);
+  EXPECT_EQ(report["passed"], false);
+  EXPECT_NEAR(report["foot_skate_mm"]["max"].get<double>(), 5.0, 1e-6);
+  EXPECT_EQ(report["foot_skate_mm"]["site"], "l_heel");
+  // a looser threshold passes
+  EXPECT_EQ(Run("check s.json --max-skate-mm 6 --max-bone-drift-m 0.01").code, 0);
+}
+
+TEST_F(Cli, DemoWritesFilesAUserCanOpen) {
+  const Result r = Run("demo -o out");
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+  for (const char* name : {"demo.bvh", "demo.json", "stand-up.bvh", "squat.json", "rise.bvh", "sit-down.json"}) {
+    EXPECT_TRUE(Exists(std::string("out/") + name)) << name;
+  }
+  EXPECT_NE(r.out.find("quality: foot skate 0.0000 mm"), std::string::npos) << r.out;
+  EXPECT_EQ(Run("check out/demo.json").code, 0);
+}
+
+}  // namespace

@@ -1,0 +1,93 @@
+#include "imhap/io/clip_json.h"
+
+#include <gtest/gtest.h>
+
+#include "fixture.h"
+#include "imhap/core/quality.h"
+#include "imhap/motion/motion.h"
+
+namespace imhap {
+namespace {
+
+Clip Generated(const char* motion) {
+  auto clip = GenerateMotion(motion, test::PresetSkeleton("short-adult"), {}, GenerateOptions{30.0});
+  EXPECT_TRUE(clip);
+  return *clip;
+}
+
+TEST(ClipJson, RoundTripKeepsFramesContactsAndLabels) {
+  for (const char* motion : {"stand-up", "sit-down", "squat", "rise"}) {
+    const Clip clip = Generated(motion);
+    auto back = ClipFromJson(ClipToJson(clip), "clip.json");
+    ASSERT_TRUE(back) << back.error().message;
+    ASSERT_EQ(back->frames.size(), clip.frames.size());
+    EXPECT_EQ(back->fps, clip.fps);
+    for (std::size_t f = 0; f < clip.frames.size(); ++f) {
+      const ClipFrame& a = clip.frames[f];
+      const ClipFrame& b = back->frames[f];
+      EXPECT_NEAR(a.time, b.time, 1e-9);
+      EXPECT_EQ(a.contacts, b.contacts);
+      EXPECT_EQ(a.phase, b.phase);
+      IMHAP_EXPECT_VEC_NEAR(a.com, b.com, 1e-9);
+      IMHAP_EXPECT_VEC_NEAR(a.pose.root_translation, b.pose.root_translation, 1e-9);
+      for (int j = 0; j < kJointCount; ++j) {
+        IMHAP_EXPECT_VEC_NEAR(a.model.joint_positions[j], b.model.joint_positions[j], 1e-9);
+        EXPECT_LT(a.pose.rotations[j].angularDistance(b.pose.rotations[j]), 1e-8);
+      }
+      for (int s = 0; s < kSiteCount; ++s) IMHAP_EXPECT_VEC_NEAR(a.model.site_positions[s], b.model.site_positions[s], 1e-9);
+    }
+    ASSERT_EQ(back->keyframes.size(), clip.keyframes.size());
+    for (std::size_t k = 0; k < clip.keyframes.size(); ++k) {
+      EXPECT_EQ(back->keyframes[k].frame, clip.keyframes[k].frame);
+      EXPECT_EQ(back->keyframes[k].name, clip.keyframes[k].name);
+    }
+    EXPECT_EQ(back->motions[0].motion, motion);
+    EXPECT_EQ(back->motions[0].com_targets.size(), clip.motions[0].com_targets.size());
+    for (int j = 0; j < kJointCount; ++j) {
+      IMHAP_EXPECT_VEC_NEAR(back->skeleton.offsets[j], clip.skeleton.offsets[j], 1e-9);
+      EXPECT_NEAR(back->skeleton.segment_mass[j], clip.skeleton.segment_mass[j], 1e-9);
+    }
+    // the check gives the same verdict on the file as on the clip
+    const QualityReport original = CheckClip(clip), read = CheckClip(*back);
+    EXPECT_TRUE(read.passed()) << (read.failures.empty() ? "" : read.failures.front());
+    EXPECT_EQ(original.quasi_static_frames, read.quasi_static_frames);
+    EXPECT_NEAR(original.max_com_outside_mm, read.max_com_outside_mm, 1e-5);
+  }
+}
+
+TEST(ClipJson, HoldsTheDocumentedFields) {
+  const std::string text = ClipToJson(Generated("stand-up"));
+  for (const char* field : {"\"format\": \"imhap-clip\"", "\"fps\": 30.0", "\"skeleton\"", "\"segment_mass\"",
+                            "\"keyframes\"", "\"name\": \"K2\"", "\"positions\":{\"humanoid_root\"", "\"l_heel\":[",
+                            "\"com\":[", "\"contacts\":[\"l_heel\"", "\"rotations\":{", "\"phase\":\"K1-K2\"",
+                            "\"chair_height\": 0.45"}) {
+    EXPECT_NE(text.find(field), std::string::npos) << field;
+  }
+}
+
+TEST(ClipJson, IsDeterministic) {
+  EXPECT_EQ(ClipToJson(Generated("squat")), ClipToJson(Generated("squat")));
+}
+
+TEST(ClipJson, ErrorsGiveThePositionOrTheField) {
+  auto clip = ClipFromJson("{\"format\": \"imhap-clip\",\n  \"fps\": }", "bad.json");
+  ASSERT_FALSE(clip);
+  EXPECT_EQ(clip.error().message.rfind("bad.json: line 2, column 10: parse error", 0), 0u) << clip.error().message;
+  clip = ClipFromJson("{\"format\": \"other\"}", "x.json");
+  ASSERT_FALSE(clip);
+  EXPECT_EQ(clip.error().message, "x.json: format: expected \"imhap-clip\" (is this an imhap clip file?)");
+  std::string text = ClipToJson(Generated("squat"));
+  text.replace(text.find("\"fps\": 30.0"), 11, "\"fps\": \"x\"");
+  clip = ClipFromJson(text, "y.json");
+  ASSERT_FALSE(clip);
+  EXPECT_EQ(clip.error().message, "y.json: fps: expected a number, found string");
+  text = ClipToJson(Generated("squat"));
+  text.replace(text.find("\"l_knee\":["), 8, "\"l_kneX\"");
+  clip = ClipFromJson(text, "z.json");
+  ASSERT_FALSE(clip);
+  EXPECT_NE(clip.error().message.find("z.json: frames[0].rotations.l_knee: expected [x, y, z, w]"), std::string::npos)
+      << clip.error().message;
+}
+
+}  // namespace
+}  // namespace imhap

@@ -1,0 +1,108 @@
+#include "imhap/motion/squat.h"
+
+#include <gtest/gtest.h>
+
+#include "fixture.h"
+#include "imhap/core/quality.h"
+#include "motion_checks.h"
+
+namespace imhap {
+namespace {
+
+using test::PresetSkeleton;
+using test::Uniform;
+
+const GenerateOptions kOptions{60.0};
+
+double StandingHip(const Skeleton& sk) {
+  ModelPose m;
+  ForwardKinematics(sk, Pose::Rest(sk), &m);
+  return m.joint_positions[Index(Joint::kLHip)].y();
+}
+
+// lowest hip height the squat accepts for a body (by bisection on the generator itself)
+double LowestHip(const Skeleton& sk, SquatParams p) {
+  double lo = 0.1, hi = StandingHip(sk) - 0.02;
+  for (int i = 0; i < 30; ++i) {
+    p.hip_height = 0.5 * (lo + hi);
+    (GenerateSquat(sk, p, kOptions) ? hi : lo) = p.hip_height;
+  }
+  return hi;
+}
+
+TEST(Squat, ReachesTheHipHeightWithTheCentreOfMassOverTheFeet) {
+  auto rng = test::Rng(31);
+  for (const std::string& name : test::PresetNames()) {
+    const Skeleton sk = PresetSkeleton(name);
+    const double lowest = LowestHip(sk, SquatParams{});
+    // the lowest balanced squat with the heels down is below thighs-parallel
+    EXPECT_LT(lowest, 0.27 * sk.stature) << name;
+    for (int trial = 0; trial < 25; ++trial) {
+      SquatParams p;
+      p.hip_height = Uniform(rng, lowest + 0.005, StandingHip(sk) - 0.02);
+      p.duration = Uniform(rng, 0.8, 2.5);
+      p.easing = static_cast<Easing>(trial % 4);
+      auto clip = GenerateSquat(sk, p, kOptions);
+      ASSERT_TRUE(clip) << name << " hip_height " << p.hip_height << ": " << clip.error().message;
+      const std::string label = name + " hip_height " + std::to_string(p.hip_height);
+      test::ExpectValidClip(*clip, label);
+      const ClipFrame& bottom = clip->frames.back();
+      EXPECT_NEAR(bottom.model.joint_positions[Index(Joint::kLHip)].y(), p.hip_height, 1e-3) << label;
+      EXPECT_NEAR(bottom.model.joint_positions[Index(Joint::kRHip)].y(), p.hip_height, 1e-3) << label;
+      // every frame: the CoM's ground projection inside the foot support
+      for (const ClipFrame& f : clip->frames) {
+        EXPECT_LE(SupportDistance(sk, f, Vec2(f.com.x(), f.com.z())), 1e-3) << label << " t " << f.time;
+      }
+      // the arms swing forward to keep the balance
+      EXPECT_GT(bottom.model.site_positions[Index(Site::kLHandTip)].z(), bottom.model.joint_positions[Index(Joint::kLShoulder)].z());
+      // the CoM ends 35 % of the way from heel to toe, or where it stands for the deepest squats
+      const double heel = bottom.model.site_positions[Index(Site::kLHeel)].z(), toe = bottom.model.site_positions[Index(Site::kLToeTip)].z();
+      const double standing = clip->frames.front().com.z();
+      EXPECT_TRUE(std::abs(bottom.com.z() - (heel + 0.35 * (toe - heel))) < 1e-6 || std::abs(bottom.com.z() - standing) < 1e-6)
+          << label << ": " << bottom.com.z();
+    }
+  }
+}
+
+TEST(Squat, HasThePapersTwoKeyframes) {
+  auto clip = GenerateSquat(PresetSkeleton("child"), SquatParams{.hip_height = 0.40}, kOptions);
+  ASSERT_TRUE(clip) << clip.error().message;
+  ASSERT_EQ(clip->keyframes.size(), 2u);
+  EXPECT_EQ(clip->keyframes[0].name, "K1");
+  EXPECT_EQ(clip->keyframes[1].name, "K2");
+  EXPECT_EQ(clip->keyframes[1].frame, int(clip->frames.size()) - 1);
+  EXPECT_EQ(clip->frames.size(), 91u);
+}
+
+TEST(Squat, RiseIsTheSquatReversedFrameForFrame) {
+  for (const std::string& name : test::PresetNames()) {
+    const Skeleton sk = PresetSkeleton(name);
+    const SquatParams p{.hip_height = 0.3 * sk.stature, .easing = Easing::kEaseInOut};
+    auto down = GenerateSquat(sk, p, kOptions);
+    auto up = GenerateRise(sk, p, kOptions);
+    ASSERT_TRUE(down && up) << name;
+    test::ExpectExactReverse(*down, *up);
+    EXPECT_EQ(up->motions[0].motion, "rise");
+    EXPECT_EQ(up->keyframes.front().name, "K2");
+  }
+}
+
+TEST(Squat, TooDeepForHeelsDownIsRejectedSayingWhy) {
+  auto clip = GenerateSquat(PresetSkeleton("adult-male"), SquatParams{.hip_height = 0.20}, kOptions);
+  ASSERT_FALSE(clip);
+  EXPECT_EQ(clip.error().code, ErrorCode::kInfeasible);
+  const std::string& m = clip.error().message;
+  EXPECT_EQ(m.rfind("squat: hip_height = 0.2 m", 0), 0u) << m;
+  EXPECT_NE(m.find("which is not implemented"), std::string::npos) << m;
+  EXPECT_NE(m.find("for this body hip_height must be within ["), std::string::npos) << m;
+}
+
+TEST(Squat, AHipHeightAboveStandingIsRejected) {
+  auto clip = GenerateSquat(PresetSkeleton("adult-male"), SquatParams{.hip_height = 1.2}, kOptions);
+  ASSERT_FALSE(clip);
+  EXPECT_NE(clip.error().message.find("hip_height = 1.2 m is not below the standing hip height of 0.927 m"), std::string::npos)
+      << clip.error().message;
+}
+
+}  // namespace
+}  // namespace imhap
