@@ -31,7 +31,14 @@ bool BuildSagittal(const SagittalRig& rig, const SymmetricPose& s, SagittalPose*
   const Vec2 root = s.hip - RotatePitch(rig.root_to_hip, s.pelvis_tilt);
   sagittal.root_forward = root.x();
   sagittal.root_height = root.y();
-  const TwoLinkSolution leg = SolveTwoLink(s.hip, s.ankle, rig.thigh, rig.shank, true);
+  TwoLinkSolution leg;
+  if (s.legs_given) {
+    leg.upper_pitch = s.thigh_pitch;
+    leg.lower_pitch = s.shank_pitch;
+    leg.reached = true;
+  } else {
+    leg = SolveTwoLink(s.hip, s.ankle, rig.thigh, rig.shank, true);
+  }
   auto& p = sagittal.pitch;
   p[Index(Joint::kHumanoidRoot)] = s.pelvis_tilt;
   for (Joint hip : {Joint::kLHip, Joint::kRHip}) {

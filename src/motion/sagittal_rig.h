@@ -7,13 +7,15 @@
 #include <string>
 
 #include "imhap/core/clip.h"
+#include "imhap/core/fast_math.h"
 #include "imhap/core/kinematics.h"
 
 namespace imhap::detail {
 
 // (z, y) vector rotated by pitch p (the sagittal part of a rotation about +X)
 inline Vec2 RotatePitch(const Vec2& v, double p) {
-  const double c = std::cos(p), s = std::sin(p);
+  double s, c;
+  SinCos(p, &s, &c);
   return Vec2(v.y() * s + v.x() * c, v.y() * c - v.x() * s);
 }
 
@@ -40,6 +42,10 @@ struct SymmetricPose {
   Vec2 ankle = Vec2::Zero(); // (z, y) of the planted ankles
   double shoulder = 0.0;     // rad, local shoulder pitch (flexion negative)
   double elbow = 0.0;        // rad, local elbow pitch (flexion negative)
+  // when set, the legs' world pitches (thigh, shank) are taken as given instead of solved by
+  // IK; `hip` must then be HipFromLegAngles of them
+  bool legs_given = false;
+  double thigh_pitch = 0.0, shank_pitch = 0.0;
   double trunk() const { return pelvis_tilt + lumbar; }
 };
 
@@ -52,8 +58,10 @@ bool BuildPose(const SagittalRig& rig, const SymmetricPose& symmetric, Pose* pos
 
 // World (z, y) of the hips when the legs stand on `ankle` with thigh and shank world pitches.
 inline Vec2 HipFromLegAngles(const SagittalRig& rig, const Vec2& ankle, double thigh, double shank) {
-  return ankle + rig.shank * Vec2(std::sin(shank), std::cos(shank)) +
-         rig.thigh * Vec2(std::sin(thigh), std::cos(thigh));
+  double st, ct, ss, cs;
+  SinCos(thigh, &st, &ct);
+  SinCos(shank, &ss, &cs);
+  return ankle + rig.shank * Vec2(ss, cs) + rig.thigh * Vec2(st, ct);
 }
 
 // World (z, y) of the shoulders for a pelvis and trunk.

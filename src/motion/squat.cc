@@ -51,8 +51,10 @@ void SplitLean(double lean, double thigh, SymmetricPose* s) {
 SymmetricPose PoseOf(const SagittalRig& rig, const SquatKey& k, double shoulder) {
   SymmetricPose s;
   s.ankle = rig.ankle_rest;
-  const Vec2 knee = s.ankle + rig.shank * Vec2(std::sin(k.shank), std::cos(k.shank));
-  s.hip = knee + rig.thigh * Vec2(std::sin(k.thigh), std::cos(k.thigh));
+  s.hip = detail::HipFromLegAngles(rig, s.ankle, k.thigh, k.shank);
+  s.legs_given = true;
+  s.thigh_pitch = k.thigh;
+  s.shank_pitch = k.shank;
   SplitLean(k.lean, k.thigh, &s);
   s.shoulder = shoulder;
   return s;
@@ -327,7 +329,8 @@ Expected<Clip> Generate(const Skeleton& skeleton, const SquatParams& params, con
     k.shank = t * solution.bottom.shank;
     // the trunk leans in step with the hips' backward travel, which the arms alone cannot offset
     const double hip_z = detail::HipFromLegAngles(rig, rig.ankle_rest, k.thigh, k.shank).x();
-    k.lean = solution.bottom.lean * std::clamp((hip_z - hip_z0) / (hip_z1 - hip_z0), 0.0, 1.0);
+    const double travel = std::clamp((hip_z - hip_z0) / (hip_z1 - hip_z0), 0.0, 1.0);
+    k.lean = solution.bottom.lean * (1.0 - (1.0 - travel) * (1.0 - travel));
     // the arms hold the CoM at its standing position; the last frame uses the solved bottom
     const int slot = reverse ? n - i : i;
     ClipFrame& frame = clip.frames[slot];

@@ -360,8 +360,10 @@ Expected<Clip> Generate(const Skeleton& skeleton, const StandUpParams& params, c
       // their keyframe values
       const TwoLinkSolution& la = legs[phase];
       const TwoLinkSolution& lb = legs[phase + 1];
-      s.hip = detail::HipFromLegAngles(rig, a.ankle, Lerp(la.upper_pitch, lb.upper_pitch, t),
-                                       Lerp(la.lower_pitch, lb.lower_pitch, t));
+      s.legs_given = true;
+      s.thigh_pitch = Lerp(la.upper_pitch, lb.upper_pitch, t);
+      s.shank_pitch = Lerp(la.lower_pitch, lb.lower_pitch, t);
+      s.hip = detail::HipFromLegAngles(rig, a.ankle, s.thigh_pitch, s.shank_pitch);
     }
     s.pelvis_tilt = Lerp(a.pelvis_tilt, b.pelvis_tilt, t);
     s.lumbar = Lerp(a.lumbar, b.lumbar, t);
