@@ -9,6 +9,7 @@ packages=(
   libeigen3-dev nlohmann-json3-dev libfmt-dev libcli11-dev
   libgtest-dev libbenchmark-dev
   libassimp-dev
+  clang libclang-rt-14-dev
 )
 if [ "${1:-}" = "--with-blender" ]; then
   packages+=(blender python3-numpy)

@@ -226,6 +226,10 @@ Expected<BvhMotion> ParseBvh(std::string_view text, const std::string& source) {
   if (!number(&frames) || frames < 0 || frames != std::floor(frames)) return fail("expected a frame count");
   if (!expect("Frame") || !expect("Time:")) return fail("expected 'Frame Time:'");
   if (!number(&motion.frame_time) || motion.frame_time <= 0) return fail("expected a positive frame time");
+  // every value takes at least two bytes ("0 "): a larger count cannot be in the file
+  if (frames * std::max(1, motion.channel_count) > double(text.size())) {
+    return fail("Frames: " + std::to_string(std::llround(std::min(frames, 1e15))) + " is more than the file holds");
+  }
   motion.frames.resize(std::size_t(frames));
   for (auto& values : motion.frames) {
     values.resize(motion.channel_count);

@@ -24,6 +24,9 @@ inline Expected<Json> ParseJson(std::string_view text, const std::string& source
     const std::size_t colon = what.find("parse error");
     if (colon != std::string::npos) what = what.substr(colon);
     return MakeError(ErrorCode::kParse, source + ": " + TextPosition(text, offset) + ": " + what);
+  } catch (const nlohmann::json::exception& e) {
+    // e.g. a number too large for a double
+    return MakeError(ErrorCode::kParse, source + ": " + e.what());
   }
 }
 

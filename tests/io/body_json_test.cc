@@ -32,6 +32,7 @@ TEST(BodyJson, ErrorsNameTheFileAndTheField) {
       {"{\"segments\": {\"pelvis\": {\"mass\": -3}}}", "b.json: body.pelvis.mass = -3 kg is outside [0, 400] kg"},
       {"{\"segments\": {\"wing\": {\"mass\": 1}}}", "b.json: body.wing.mass: unknown segment 'wing'"},
       {"[1, 2]", "b.json: (top level): expected an object"},
+      {"666666666e6677", "b.json: [json.exception.out_of_range.406] number overflow"},
   };
   for (const Case& c : cases) {
     auto body = BodyFromJson(c.text, "b.json");

@@ -89,6 +89,8 @@ TEST(Bvh, MalformedFilesGiveTheLine) {
        "x.bvh:11: the file ends before its 2 frames"},
       {"HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Xrotation\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\nabc\n",
        "x.bvh:10: expected a number, found 'abc'"},
+      {"HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Xrotation\n}\nMOTION\nFrames: 1e60\nFrame Time: 0.1\n1\n",
+       "x.bvh:9: Frames: 1000000000000000 is more than the file holds"},
   };
   for (const Case& c : cases) {
     auto bvh = ParseBvh(c.text, "x.bvh");
