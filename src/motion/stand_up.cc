@@ -195,15 +195,14 @@ Expected<Solution> Solve(const SagittalRig& rig, const StandUpParams& p) {
     return Infeasible("k3_com_target = " + FormatNumber(p.k3_com_target) + " must lie ahead of k2_com_target = " +
                       FormatNumber(p.k2_com_target) + ": the CoM moves forward from K2 to K3");
   }
-  const double max_travel = kMaxTravel;
   SymmetricPose k3;
-  if (com_z(at_travel(max_travel), lean2) >= out.k3_target_z) {
+  if (com_z(at_travel(kMaxTravel), lean2) >= out.k3_target_z) {
     const double s = detail::SolveIncreasing(
-        [&](double x) { return com_z(at_travel(x), lean2); }, 0.0, max_travel, out.k3_target_z);
+        [&](double x) { return com_z(at_travel(x), lean2); }, 0.0, kMaxTravel, out.k3_target_z);
     k3 = at_travel(s);
     SetLean(&k3, lean2);
   } else {
-    k3 = at_travel(max_travel);
+    k3 = at_travel(kMaxTravel);
     const double lean_max3 = MaxLean(rig, k3);
     const double leaning3 = com_z(k3, lean_max3);
     if (leaning3 < out.k3_target_z) {
