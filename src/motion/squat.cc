@@ -1,6 +1,7 @@
 #include "imhap/motion/squat.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <optional>
 #include <utility>
@@ -29,7 +30,6 @@ constexpr ParamSpec kSpecs[] = {
 
 constexpr double kPelvisShare = 0.4;
 constexpr double kHipFlexionLimit = 124.0, kLumbarFlexionLimit = 79.0, kKneeFlexionLimit = 139.5;
-constexpr double kShoulderMin = DegreesToRadians(-50.0), kShoulderMax = DegreesToRadians(180.0);
 
 Error Infeasible(std::string message) { return MakeError(ErrorCode::kInfeasible, "squat: " + std::move(message)); }
 
@@ -60,88 +60,18 @@ SymmetricPose PoseOf(const SagittalRig& rig, const SquatKey& k, double shoulder)
   return s;
 }
 
-// A squat frame whose arms swing to hold the CoM's forward coordinate at `target_z`: forward
-// kinematics with the arms hanging, then the arms (both sides, elbows straight) turned about
-// the shoulders by the pitch that puts the CoM there, nearest `previous`. Where no angle within
-// the shoulder's range reaches the target the nearest limit is used. Returns the pitch.
-double ArmsForCom(const SagittalRig& rig, const SquatKey& k, double target_z, double previous,
-                  const double* fixed, Pose* pose, ModelPose* model, Vec3* com) {
-  const Skeleton& sk = *rig.skeleton;
-  SagittalPose sagittal;
-  detail::BuildSagittal(rig, PoseOf(rig, k, 0.0), &sagittal);
-  *com = SagittalForwardKinematics(sk, sagittal, 0.0, 0.0, pose, model);
-  double arm_mass = 0.0;
-  Vec3 arm_moment = Vec3::Zero();
-  for (Joint first : {Joint::kLShoulder, Joint::kRShoulder}) {
-    for (int j = Index(first); j < Index(first) + 3; ++j) {
-      arm_mass += sk.segment_mass[j];
-      arm_moment += sk.segment_mass[j] * SegmentCom(sk, *model, j);
-    }
-  }
-  // both shoulders share y and z, so the arms turn about one lateral axis
-  const Vec3 shoulder = model->joint_positions[Index(Joint::kLShoulder)];
-  Vec3 c = Vec3::Zero();  // arm CoM from the shoulder (y, z)
-  double best = 0.0;
-  if (arm_mass > 0.0) {
-    c = arm_moment / arm_mass - shoulder;
-    c.x() = 0.0;
-  }
-  // the arms never swing behind hanging, and stay high enough for the fingertips to clear the
-  // floor: a lower bound on their elevation, an upper bound on the local pitch
-  const double arm_length = sk.segment_length[Index(Joint::kLShoulder)] + sk.segment_length[Index(Joint::kLElbow)] +
-                            sk.segment_length[Index(Joint::kLRadiocarpal)];
-  const double clearance = std::clamp((shoulder.y() - 0.02) / arm_length, -1.0, 1.0);
-  const double min_elevation = clearance < 1.0 ? std::acos(clearance) : 0.0;
-  const double max_pitch = std::min(-kShoulderMin, -k.lean - min_elevation);
-  if (fixed) {
-    best = *fixed;
-  } else if (arm_mass > 0.0) {
-    // turning the arms by d about X moves their CoM's z to shoulder.z + c.y sin d + c.z cos d
-    const double needed = (target_z * sk.total_mass - (com->z() * sk.total_mass - arm_moment.z())) / arm_mass - shoulder.z();
-    const double radius = std::hypot(c.y(), c.z());
-    const double phase = std::atan2(c.z(), c.y());
-    const double a = std::asin(std::clamp(needed / radius, -1.0, 1.0));
-    double best_cost = 1e9;
-    for (double candidate : {a - phase, kPi - a - phase}) {
-      const double d = std::remainder(candidate, 2.0 * kPi);
-      const double clamped = std::clamp(d, -kShoulderMax, max_pitch);
-      const double cost = std::abs(clamped - previous) + 10.0 * std::abs(clamped - d);
-      if (cost < best_cost) {
-        best_cost = cost;
-        best = clamped;
-      }
-    }
-  }
-  if (best == 0.0) return best;
-  // turn the arm joints and hand sites about the shoulders; pitches commute, so world
-  // orientations gain the same rotation on the right
-  const Quat turn = PitchRotation(best);
-  const double cd = std::cos(best), sd = std::sin(best);
-  auto rotate = [&](Vec3* p) {
-    const double y = p->y() - shoulder.y(), z = p->z() - shoulder.z();
-    p->y() = shoulder.y() + cd * y - sd * z;
-    p->z() = shoulder.z() + sd * y + cd * z;
-  };
-  for (Joint first : {Joint::kLShoulder, Joint::kRShoulder}) {
-    pose->rotations[Index(first)] = turn;
-    for (int j = Index(first); j < Index(first) + 3; ++j) {
-      if (j > Index(first)) rotate(&model->joint_positions[j]);
-      model->joint_orientations[j] = model->joint_orientations[j] * turn;
-    }
-  }
-  rotate(&model->site_positions[Index(Site::kLHandTip)]);
-  rotate(&model->site_positions[Index(Site::kRHandTip)]);
-  const Vec3 turned(0.0, cd * c.y() - sd * c.z(), sd * c.y() + cd * c.z());
-  *com += (arm_mass / sk.total_mass) * (turned - c);
-  return best;
-}
+// local shoulder pitch for arms raised forward to `elevation` (rad from hanging, in the world)
+// on a trunk leaning by `lean`
+double ShoulderFor(double elevation, double lean) { return -elevation - lean; }
 
-// shoulder pitch that holds the CoM at `target_z` (see ArmsForCom)
-double SolveArms(const SagittalRig& rig, const SquatKey& k, double target_z, double previous) {
-  Pose pose;
-  ModelPose model;
-  Vec3 com;
-  return ArmsForCom(rig, k, target_z, previous, nullptr, &pose, &model, &com);
+// the arms' lowest elevation that keeps the fingertips 2 cm above the floor
+double MinArmElevation(const SagittalRig& rig, const SymmetricPose& s) {
+  const Skeleton& sk = *rig.skeleton;
+  const double arm = sk.segment_length[Index(Joint::kLShoulder)] + sk.segment_length[Index(Joint::kLElbow)] +
+                     sk.segment_length[Index(Joint::kLRadiocarpal)];
+  const double height = detail::ShoulderPosition(rig, s.hip, s.pelvis_tilt, s.lumbar).y();
+  const double ratio = (height - 0.02) / arm;
+  return ratio < 1.0 ? std::acos(std::max(-1.0, ratio)) : 0.0;
 }
 
 double ComZ(const SagittalRig& rig, const SquatKey& k, double shoulder) {
@@ -162,7 +92,7 @@ std::optional<SquatKey> LegsAt(const SagittalRig& rig, double hip_height, double
 
 struct Solution {
   SquatKey bottom;
-  double shoulder_bottom = 0.0;
+  double arm_elevation = 0.0;  // rad, the arms' elevation at the bottom
   double standing_z = 0.0;  // CoM forward coordinate when standing
   double target_z = 0.0;    // CoM forward coordinate at the bottom
 };
@@ -187,7 +117,8 @@ Expected<Solution> Solve(const SagittalRig& rig, const SquatParams& p) {
   auto legs_max = LegsAt(rig, p.hip_height, shank_max);
   if (!legs_max) return Infeasible("hip_height = " + FormatNumber(p.hip_height) + " m cannot be reached by the legs");
   // arm_flexion is the arms' elevation in the world: the local shoulder pitch subtracts the lean
-  auto shoulder_for = [&](double lean) { return -DegreesToRadians(p.arm_flexion) - lean; };
+  const double arm_elevation = DegreesToRadians(p.arm_flexion);
+  auto shoulder_for = [&](double lean) { return ShoulderFor(arm_elevation, lean); };
   auto com_with_shank = [&](double shank) {
     auto k = LegsAt(rig, p.hip_height, shank);
     return k ? ComZ(rig, *k, shoulder_for(0.0)) : -1e9;
@@ -195,13 +126,14 @@ Expected<Solution> Solve(const SagittalRig& rig, const SquatParams& p) {
   SquatKey k;
   const double shank_min = std::max(0.0, -std::acos(reach));  // 0 unless the legs cannot reach
   if (com_with_shank(shank_min) >= out.target_z) {
-    // shallow: knees over the ankles, no lean; the arms alone place the CoM
+    // shallow: knees over the ankles, no lean; the arms rise only as far as the CoM needs
     k = *LegsAt(rig, p.hip_height, shank_min);
-    out.shoulder_bottom = SolveArms(rig, k, out.target_z, shoulder_for(0.0));
+    out.arm_elevation = detail::SolveIncreasing(
+        [&](double e) { return ComZ(rig, k, ShoulderFor(e, 0.0)); }, 0.0, std::min(arm_elevation, kPi / 2), out.target_z);
   } else if (com_with_shank(shank_max) >= out.target_z) {
     const double shank = detail::SolveIncreasing(com_with_shank, shank_min, shank_max, out.target_z);
     k = *LegsAt(rig, p.hip_height, shank);
-    out.shoulder_bottom = shoulder_for(0.0);
+    out.arm_elevation = arm_elevation;
   } else {
     // deep: knees as far forward as allowed, and the trunk leans
     k = *legs_max;
@@ -227,7 +159,7 @@ Expected<Solution> Solve(const SagittalRig& rig, const SquatParams& p) {
       t.lean = x;
       return ComZ(rig, t, shoulder_for(x));
     }, 0.0, lean_max, out.target_z);
-    out.shoulder_bottom = shoulder_for(k.lean);
+    out.arm_elevation = arm_elevation;
   }
   const double knee_flexion = RadiansToDegrees(k.shank - k.thigh);
   if (knee_flexion > kKneeFlexionLimit) {
@@ -237,7 +169,7 @@ Expected<Solution> Solve(const SagittalRig& rig, const SquatParams& p) {
   }
   out.bottom = k;
   Pose pose;
-  detail::BuildPose(rig, PoseOf(rig, k, out.shoulder_bottom), &pose);
+  detail::BuildPose(rig, PoseOf(rig, k, ShoulderFor(out.arm_elevation, k.lean)), &pose);
   if (auto violation = detail::RomViolationOf(pose)) {
     return Infeasible("K2 at hip_height " + FormatNumber(p.hip_height) + " m needs " + *violation);
   }
@@ -318,45 +250,48 @@ Expected<Clip> Generate(const Skeleton& skeleton, const SquatParams& params, con
   clip.keyframes.push_back({0, "K1", 0});
   clip.keyframes.push_back({n, "K2", 0});
 
-  const std::uint32_t feet = detail::FeetFlatContacts();
-  double shoulder = 0.0;
-  const double hip_z0 = rig.ankle_rest.x();
-  const double hip_z1 = detail::HipFromLegAngles(rig, rig.ankle_rest, solution.bottom.thigh, solution.bottom.shank).x();
-  for (int i = 0; i <= n; ++i) {
-    const double t = Ease(params.easing, double(i) / n);
+  // along the squat's progress u (0 standing, 1 at the bottom) the leg angles and the arms'
+  // elevation grow in proportion, the CoM's target moves from its standing place to its place at
+  // the bottom, and the trunk lean that puts the CoM there is solved at kLeanSamples + 1 points
+  // and interpolated between them (Catmull-Rom), so that every joint moves smoothly
+  constexpr int kLeanSamples = 8;
+  auto pose_at = [&](double u, double lean) {
     SquatKey k;
-    k.thigh = t * solution.bottom.thigh;
-    k.shank = t * solution.bottom.shank;
-    // the trunk leans in step with the hips' backward travel, which the arms alone cannot offset
-    const double hip_z = detail::HipFromLegAngles(rig, rig.ankle_rest, k.thigh, k.shank).x();
-    const double travel = std::clamp((hip_z - hip_z0) / (hip_z1 - hip_z0), 0.0, 1.0);
-    k.lean = solution.bottom.lean * (1.0 - (1.0 - travel) * (1.0 - travel));
-    // the arms hold the CoM at its standing position; the last frame uses the solved bottom
+    k.thigh = u * solution.bottom.thigh;
+    k.shank = u * solution.bottom.shank;
+    k.lean = lean;
+    SymmetricPose s = PoseOf(rig, k, 0.0);
+    const double elevation = std::max(u * solution.arm_elevation, MinArmElevation(rig, s));
+    s.shoulder = ShoulderFor(elevation, lean);
+    return s;
+  };
+  std::array<double, kLeanSamples + 1> leans{};
+  for (int i = 1; i <= kLeanSamples; ++i) {
+    const double u = double(i) / kLeanSamples;
+    const double target = Lerp(solution.standing_z, solution.target_z, u);
+    const double thigh = u * solution.bottom.thigh;
+    const double limit = std::min(DegreesToRadians(80.0), std::max(0.0, DegreesToRadians(kHipFlexionLimit) + thigh) +
+                                                              DegreesToRadians(kLumbarFlexionLimit));
+    leans[i] = i == kLeanSamples ? solution.bottom.lean
+                                 : detail::SolveIncreasing([&](double lean) { return detail::ComOf(rig, pose_at(u, lean)).z(); },
+                                                           0.0, limit, target);
+  }
+  const std::uint32_t feet = detail::FeetFlatContacts();
+  for (int i = 0; i <= n; ++i) {
+    const double u = Ease(params.easing, double(i) / n);
+    // Catmull-Rom through the samples: the lean and its rate change smoothly
+    const double x = u * kLeanSamples;
+    const int j = std::min(int(x), kLeanSamples - 1);
+    const double f = x - j;
+    const double p0 = leans[std::max(j - 1, 0)], p1 = leans[j], p2 = leans[j + 1];
+    const double p3 = leans[std::min(j + 2, kLeanSamples)];
+    const double lean = std::max(0.0, p1 + 0.5 * f * (p2 - p0 + f * (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3 +
+                                                                 f * (3.0 * (p1 - p2) + p3 - p0))));
     const int slot = reverse ? n - i : i;
     ClipFrame& frame = clip.frames[slot];
-    const double hanging = 0.0;
-    const double* fixed = i == n ? &solution.shoulder_bottom : i == 0 ? &hanging : nullptr;
-    // the CoM moves from where it stands to its place at the bottom as the hips go down
-    const double target_z = Lerp(solution.standing_z, solution.target_z, t);
-    const double previous = shoulder;
-    shoulder = ArmsForCom(rig, k, target_z, previous, fixed, &frame.pose, &frame.model, &frame.com);
-    if (fixed == nullptr && frame.com.z() < target_z - 1e-9) {
-      // the arms alone fall short here: lean further, the arms solved at each trial lean
-      auto com_at = [&](double lean) {
-        SquatKey trial = k;
-        trial.lean = lean;
-        Pose pose;
-        ModelPose model;
-        Vec3 com;
-        ArmsForCom(rig, trial, target_z, previous, nullptr, &pose, &model, &com);
-        return com.z();
-      };
-      const double lean_limit = std::min(DegreesToRadians(80.0),
-                                         std::max(0.0, DegreesToRadians(kHipFlexionLimit) + k.thigh) +
-                                             DegreesToRadians(kLumbarFlexionLimit));
-      k.lean = detail::SolveIncreasing(com_at, k.lean, lean_limit, target_z);
-      shoulder = ArmsForCom(rig, k, target_z, previous, nullptr, &frame.pose, &frame.model, &frame.com);
-    }
+    SagittalPose sagittal;
+    detail::BuildSagittal(rig, pose_at(u, lean), &sagittal);
+    frame.com = SagittalForwardKinematics(skeleton, sagittal, 0.0, 0.0, &frame.pose, &frame.model);
     frame.time = slot / options.fps;
     frame.contacts = feet;
   }

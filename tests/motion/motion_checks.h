@@ -3,6 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdlib>
+#include <vector>
+
 #include "imhap/core/quality.h"
 
 namespace imhap::test {
@@ -24,6 +28,28 @@ inline void ExpectValidClip(const Clip& clip, const std::string& label) {
     EXPECT_NEAR(clip.frames[i].time - clip.frames[i - 1].time, 1.0 / clip.fps, 1e-12) << label;
   }
   EXPECT_TRUE(r.passed()) << label << ": " << (r.failures.empty() ? "" : r.failures.front());
+}
+
+// largest second difference of any joint or site position over frames (m): how much a point's
+// per-frame step changes from one frame to the next; frames listed in `kinks` (where a motion
+// changes phase with linear timing) and their neighbours are left out
+inline double MaxSecondDifference(const Clip& clip, const std::vector<int>& kinks = {}) {
+  double worst = 0.0;
+  for (std::size_t f = 2; f < clip.frames.size(); ++f) {
+    bool skip = false;
+    for (int k : kinks) skip |= std::abs(int(f) - 1 - k) <= 1;
+    if (skip) continue;
+    const ModelPose& a = clip.frames[f - 2].model;
+    const ModelPose& b = clip.frames[f - 1].model;
+    const ModelPose& c = clip.frames[f].model;
+    for (int j = 0; j < kJointCount; ++j) {
+      worst = std::max(worst, (c.joint_positions[j] - 2.0 * b.joint_positions[j] + a.joint_positions[j]).norm());
+    }
+    for (int s = 0; s < kSiteCount; ++s) {
+      worst = std::max(worst, (c.site_positions[s] - 2.0 * b.site_positions[s] + a.site_positions[s]).norm());
+    }
+  }
+  return worst;
 }
 
 // b is a frame-for-frame reversal of a: same poses, exactly

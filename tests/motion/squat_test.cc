@@ -46,6 +46,11 @@ TEST(Squat, ReachesTheHipHeightWithTheCentreOfMassOverTheFeet) {
       ASSERT_TRUE(clip) << name << " hip_height " << p.hip_height << ": " << clip.error().message;
       const std::string label = name + " hip_height " + std::to_string(p.hip_height);
       test::ExpectValidClip(*clip, label);
+      // smooth at 60 fps: no point's per-frame step changes by 2.5 cm from one frame to
+      // the next (a joint that jumps fails this by far); linear timing starts and stops abruptly
+      std::vector<int> kinks;
+      if (p.easing != Easing::kEaseInOut) kinks = {0, int(clip->frames.size()) - 1};
+      EXPECT_LT(test::MaxSecondDifference(*clip, kinks), 0.025) << label;
       const ClipFrame& bottom = clip->frames.back();
       EXPECT_NEAR(bottom.model.joint_positions[Index(Joint::kLHip)].y(), p.hip_height, 1e-3) << label;
       EXPECT_NEAR(bottom.model.joint_positions[Index(Joint::kRHip)].y(), p.hip_height, 1e-3) << label;

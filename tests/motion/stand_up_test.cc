@@ -105,7 +105,14 @@ TEST(StandUp, RandomSweepOverEveryPreset) {
         continue;
       }
       ++generated;
-      test::ExpectValidClip(*clip, name + " trial " + std::to_string(trial));
+      const std::string label = name + " trial " + std::to_string(trial);
+      test::ExpectValidClip(*clip, label);
+      // smooth within each phase; with linear timing the velocity changes at the keyframes
+      std::vector<int> kinks;
+      if (p.easing != Easing::kEaseInOut) {
+        for (const Keyframe& k : clip->keyframes) kinks.push_back(k.frame);
+      }
+      EXPECT_LT(test::MaxSecondDifference(*clip, kinks), 0.025) << label;
     }
     EXPECT_GE(generated, 20) << name;
   }
