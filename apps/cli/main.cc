@@ -75,7 +75,9 @@ Expected<Skeleton> ResolveBody(const BodyOptions& options, const std::vector<Par
     Status status = SetBodyValue(&*body, key, value);
     if (!status) return status.error();
   }
-  return BuildSkeleton(*body);
+  auto skeleton = BuildSkeleton(*body);
+  if (!skeleton && is_file) return MakeError(skeleton.error().code, options.body + ": " + skeleton.error().message);
+  return skeleton;
 }
 
 // splits --set values into body.* and motion settings
@@ -220,6 +222,9 @@ Json ReportJson(const std::string& file, const QualityReport& r, const QualityTh
   j["floor_penetration_mm"] = Json{{"max", r.max_penetration_mm}, {"point", r.penetration_point},
                                    {"frame", r.penetration_frame}, {"limit", t.penetration_mm}};
   j["bone_length_drift_m"] = Json{{"max", r.max_bone_drift_m}, {"point", r.bone_drift_joint}, {"limit", t.bone_drift_m}};
+  j["consistency_m"] = Json{{"positions_vs_rotations", r.max_fk_error_m}, {"point", r.fk_error_point},
+                            {"frame", r.fk_error_frame}, {"com_vs_masses", r.max_com_error_m},
+                            {"com_frame", r.com_error_frame}, {"limit", t.consistency_m}};
   j["com_outside_support_mm"] = Json{{"max", r.max_com_outside_mm}, {"frame", r.com_outside_frame},
                                      {"quasi_static_frames", r.quasi_static_frames}, {"limit", t.com_outside_mm}};
   Json rom = Json::array();
@@ -239,6 +244,7 @@ Json ReportJson(const std::string& file, const QualityReport& r, const QualityTh
 }
 
 int RunCheck(const std::string& file, const QualityThresholds& thresholds) {
+  if (Status valid = ValidateThresholds(thresholds); !valid) return Fail(valid.error().message);
   if (!EndsWith(file, ".json")) return Fail(file + ": check reads imhap JSON clips (.json)");
   auto text = ReadFile(file);
   if (!text) return Fail(text.error().message);
@@ -253,32 +259,34 @@ int RunCheck(const std::string& file, const QualityThresholds& thresholds) {
 int RunDemo(const std::string& folder, double fps, const BodyOptions& body) {
   auto skeleton = ResolveBody(body, {});
   if (!skeleton) return Fail(skeleton.error().message);
-  std::error_code ec;
-  std::filesystem::create_directories(folder, ec);
-  if (ec) return Fail(folder + ": cannot create the folder (" + ec.message() + ")");
   // the paper's low-posture motions chained on one spot: stand up from the chair, squat, rise,
   // sit back down (walking and crouch walking join this sequence with the locomotion issue)
   const std::vector<std::string> chain = {"stand-up", "squat", "rise", "sit-down"};
-  Clip demo;
   std::printf("imhap demo: body %s (%.2f m, %.1f kg), %g fps\n", skeleton->name.c_str(), skeleton->stature,
               skeleton->total_mass, fps);
   std::printf("%-10s %7s %9s %12s\n", "motion", "frames", "duration", "generation");
+  // generate everything first, so that a failure writes nothing
+  std::vector<Clip> clips;
+  Clip demo;
   for (const std::string& name : chain) {
     const auto start = std::chrono::steady_clock::now();
     auto clip = GenerateMotion(name, *skeleton, {}, GenerateOptions{fps});
     const double micros = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
     if (!clip) return Fail(clip.error().message);
     std::printf("%-10s %7zu %7.3f s %9.0f us\n", name.c_str(), clip->frames.size(), clip->duration(), micros);
+    if (Status s = AppendClip(&demo, *clip); !s) return Fail(s.error().message);
+    clips.push_back(std::move(*clip));
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(folder, ec);
+  if (ec) return Fail(folder + ": cannot create the folder (" + ec.message() + ")");
+  for (std::size_t i = 0; i <= chain.size(); ++i) {
+    const Clip& clip = i < chain.size() ? clips[i] : demo;
+    const std::string stem = i < chain.size() ? chain[i] : "demo";
     for (const char* ext : {".bvh", ".json"}) {
-      if (Status s = WriteClip(*clip, (std::filesystem::path(folder) / (name + ext)).string(), BvhUnits::kCentimetres); !s) {
+      if (Status s = WriteClip(clip, (std::filesystem::path(folder) / (stem + ext)).string(), BvhUnits::kCentimetres); !s) {
         return Fail(s.error().message);
       }
-    }
-    if (Status s = AppendClip(&demo, *clip); !s) return Fail(s.error().message);
-  }
-  for (const char* ext : {".bvh", ".json"}) {
-    if (Status s = WriteClip(demo, (std::filesystem::path(folder) / (std::string("demo") + ext)).string(), BvhUnits::kCentimetres); !s) {
-      return Fail(s.error().message);
     }
   }
   const QualityReport report = CheckClip(demo);
@@ -323,6 +331,10 @@ int main(int argc, char** argv) {
   check->add_option("--max-penetration-mm", thresholds.penetration_mm, "floor penetration limit")->capture_default_str();
   check->add_option("--max-com-outside-mm", thresholds.com_outside_mm, "CoM outside support limit")->capture_default_str();
   check->add_option("--max-bone-drift-m", thresholds.bone_drift_m, "bone length drift limit")->capture_default_str();
+  check->add_option("--rom-tolerance-deg", thresholds.rom_tolerance_deg, "allowed excess over the range-of-motion table")
+      ->capture_default_str();
+  check->add_option("--max-consistency-m", thresholds.consistency_m,
+                    "stored positions and CoM against the rotations and masses")->capture_default_str();
   check->add_option("--max-com-target-mm", thresholds.com_target_mm, "CoM to keyframe target limit")->capture_default_str();
 
   std::string demo_folder = "out";

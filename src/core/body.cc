@@ -255,6 +255,7 @@ Expected<Skeleton> BuildSkeleton(const BodyDescription& body) {
 
   Skeleton sk;
   sk.name = body.name;
+  sk.description = body.description;
   sk.total_mass = total;
   sk.foot_breadth = body.foot_breadth;
   const double sacrum = length(Joint::kHumanoidRoot);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "imhap/core/format.h"
 #include "imhap/core/rom.h"
@@ -81,6 +82,20 @@ double SupportDistance(const Skeleton& skeleton, const ClipFrame& frame, const V
   return inside ? -nearest : nearest;
 }
 
+Status ValidateThresholds(const QualityThresholds& t) {
+  const std::pair<const char*, double> values[] = {
+      {"skate_mm", t.skate_mm}, {"penetration_mm", t.penetration_mm}, {"bone_drift_m", t.bone_drift_m},
+      {"com_outside_mm", t.com_outside_mm}, {"rom_tolerance_deg", t.rom_tolerance_deg},
+      {"com_target_mm", t.com_target_mm}, {"consistency_m", t.consistency_m}};
+  for (const auto& [name, value] : values) {
+    if (!std::isfinite(value) || value < 0.0) {
+      return MakeError(ErrorCode::kOutOfRange, std::string("threshold ") + name + " = " + FormatNumber(value) +
+                                                   " must be a non-negative number");
+    }
+  }
+  return Status::Ok();
+}
+
 QualityReport CheckClip(const Clip& clip, const QualityThresholds& thresholds) {
   QualityReport report;
   const Skeleton& sk = clip.skeleton;
@@ -153,10 +168,44 @@ QualityReport CheckClip(const Clip& clip, const QualityThresholds& thresholds) {
     }
   }
 
-  // CoM over the support in quasi-static motions
+  // stored positions and CoM agree with the rotations and the masses (a file edited by hand or
+  // by another tool may not)
+  for (int f = 0; f < n; ++f) {
+    const ClipFrame& frame = clip.frames[f];
+    ModelPose fk;
+    ForwardKinematics(sk, frame.pose, &fk);
+    for (int j = 0; j < kJointCount; ++j) {
+      const double e = (fk.joint_positions[j] - frame.model.joint_positions[j]).norm();
+      if (e > report.max_fk_error_m) {
+        report.max_fk_error_m = e;
+        report.fk_error_point = std::string(kJointNames[j]);
+        report.fk_error_frame = f;
+      }
+    }
+    for (int s = 0; s < kSiteCount; ++s) {
+      const double e = (fk.site_positions[s] - frame.model.site_positions[s]).norm();
+      if (e > report.max_fk_error_m) {
+        report.max_fk_error_m = e;
+        report.fk_error_point = std::string(kSiteNames[s]);
+        report.fk_error_frame = f;
+      }
+    }
+    const double e = (CenterOfMass(sk, fk) - frame.com).norm();
+    if (e > report.max_com_error_m) {
+      report.max_com_error_m = e;
+      report.com_error_frame = f;
+    }
+  }
+
+  // CoM over the support in quasi-static motions (frames shared by two motions count once)
+  std::vector<bool> quasi_static(n, false);
   for (const MotionRecord& motion : clip.motions) {
     if (!motion.quasi_static) continue;
-    for (int f = motion.first_frame; f <= motion.last_frame && f < n; ++f) {
+    for (int f = std::max(0, motion.first_frame); f <= motion.last_frame && f < n; ++f) quasi_static[f] = true;
+  }
+  {
+    for (int f = 0; f < n; ++f) {
+      if (!quasi_static[f]) continue;
       const ClipFrame& frame = clip.frames[f];
       ++report.quasi_static_frames;
       const double outside = SupportDistance(sk, frame, Ground(frame.com)) * 1000.0;
@@ -209,6 +258,16 @@ QualityReport CheckClip(const Clip& clip, const QualityThresholds& thresholds) {
   if (report.max_bone_drift_m > thresholds.bone_drift_m) {
     fail("bone length drift " + FormatNumber(report.max_bone_drift_m) + " m at " +
          report.bone_drift_joint + " (limit " + FormatNumber(thresholds.bone_drift_m) + " m)");
+  }
+  if (report.max_fk_error_m > thresholds.consistency_m) {
+    fail("stored position of " + report.fk_error_point + " at frame " + std::to_string(report.fk_error_frame) +
+         " is " + FormatNumber(report.max_fk_error_m) + " m from the forward kinematics of the rotations (limit " +
+         FormatNumber(thresholds.consistency_m) + " m)");
+  }
+  if (report.max_com_error_m > thresholds.consistency_m) {
+    fail("stored centre of mass at frame " + std::to_string(report.com_error_frame) + " is " +
+         FormatNumber(report.max_com_error_m) + " m from the centre of the segment masses (limit " +
+         FormatNumber(thresholds.consistency_m) + " m)");
   }
   if (report.max_com_outside_mm > thresholds.com_outside_mm) {
     fail("centre of mass " + FormatFixed(report.max_com_outside_mm, 3) +

@@ -43,6 +43,10 @@ Expected<BodyDescription> BodyFromJson(std::string_view text, const std::string&
     if (!n->is_string()) return FieldError(source, "name", "expected a string");
     body->name = n->get<std::string>();
   }
+  if (const Json* d = Member(j, "description")) {
+    if (!d->is_string()) return FieldError(source, "description", "expected a string");
+    body->description = d->get<std::string>();
+  }
   if (const Json* segments = Member(j, "segments")) {
     if (!segments->is_object()) return FieldError(source, "segments", "expected an object of segment names");
     for (auto it = segments->begin(); it != segments->end(); ++it) {

@@ -24,6 +24,7 @@ Json QuatJson(const Quat& q) {
 Json SkeletonJson(const Skeleton& sk) {
   Json j;
   j["name"] = sk.name;
+  if (!sk.description.empty()) j["description"] = sk.description;
   j["stature"] = Round9(sk.stature);
   j["total_mass"] = Round9(sk.total_mass);
   j["foot_breadth"] = Round9(sk.foot_breadth);
@@ -162,6 +163,7 @@ Expected<Clip> ClipFromJson(std::string_view text, const std::string& source) {
   if (!sk || !sk->is_object()) return FieldError(source, "skeleton", "missing or not an object");
   Skeleton& s = clip.skeleton;
   if (const Json* name = Member(*sk, "name"); name && name->is_string()) s.name = name->get<std::string>();
+  if (const Json* d = Member(*sk, "description"); d && d->is_string()) s.description = d->get<std::string>();
   for (auto [key, target] : {std::pair{"stature", &s.stature}, std::pair{"total_mass", &s.total_mass},
                              std::pair{"foot_breadth", &s.foot_breadth}}) {
     const Json* v = Member(*sk, key);

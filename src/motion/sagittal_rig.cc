@@ -26,6 +26,20 @@ SagittalRig::SagittalRig(const Skeleton& sk) : skeleton(&sk) {
   ischial_height = -sk.site_offsets[Index(Site::kLIschialTuberosity)].y();
 }
 
+Status CheckSymmetricLegs(const Skeleton& sk, std::string_view motion) {
+  for (int j = Index(Joint::kLHip); j <= Index(Joint::kLMetatarsophalangeal); ++j) {
+    const double left = sk.segment_length[j], right = sk.segment_length[j + 4];
+    if (std::abs(left - right) > 1e-9) {
+      const std::string name(kSegmentNames[j].substr(2));
+      return MakeError(ErrorCode::kInfeasible,
+                       std::string(motion) + ": the legs differ (l_" + name + " " + FormatNumber(left) + " m, r_" + name +
+                           " " + FormatNumber(right) + " m); this motion moves both legs alike and needs them equal "
+                           "(set body." + name + ".length to change both)");
+    }
+  }
+  return Status::Ok();
+}
+
 bool BuildSagittal(const SagittalRig& rig, const SymmetricPose& s, SagittalPose* out) {
   SagittalPose& sagittal = *out;
   const Vec2 root = s.hip - RotatePitch(rig.root_to_hip, s.pelvis_tilt);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "imhap/core/clip.h"
 #include "imhap/core/fast_math.h"
@@ -48,6 +49,10 @@ struct SymmetricPose {
   double thigh_pitch = 0.0, shank_pitch = 0.0;
   double trunk() const { return pelvis_tilt + lumbar; }
 };
+
+// The symmetric generators need equal left and right legs: the error names the first segment
+// whose sides differ.
+Status CheckSymmetricLegs(const Skeleton& skeleton, std::string_view motion);
 
 // The sagittal pose (head half raised against the lean, feet flat, legs by IK). Returns false
 // when the ankle is out of the leg's reach (the leg is then stretched toward it).

@@ -219,6 +219,7 @@ Expected<Clip> Generate(const Skeleton& skeleton, const SquatParams& params, con
                                                    FormatParamValue(spec, values[i]) + " is outside " + DescribeRange(spec));
     }
   }
+  if (Status legs = detail::CheckSymmetricLegs(skeleton, "squat"); !legs) return legs.error();
   const SagittalRig rig(skeleton);
   auto solved = Solve(rig, params);
   if (!solved) {

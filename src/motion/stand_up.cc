@@ -169,7 +169,7 @@ Expected<Solution> Solve(const SagittalRig& rig, const StandUpParams& p) {
       if (leaning < out.k2_target_z) {
         return Infeasible("the centre of mass cannot reach the K2 target (k2_com_target = " + FormatNumber(p.k2_com_target) +
                           ") while seated: with the pelvis slid " + FormatFixed(slide_max, 3) + " m and the trunk leaning " +
-                          FormatFixed(RadiansToDegrees(lean_max), 1) + " deg (the most the hip and lumbar limits allow) it stays " +
+                          FormatFixed(RadiansToDegrees(lean_max), 1) + " deg (the most the hip and lumbar limits allow, at most 89) it stays " +
                           FormatFixed(out.k2_target_z - leaning, 3) + " m behind, so standing up needs momentum");
       }
       lean2 = detail::SolveIncreasing([&](double x) { return com_z(k2, x); }, lean_cap2, lean_max, out.k2_target_z);
@@ -293,11 +293,12 @@ Expected<Clip> Generate(const Skeleton& skeleton, const StandUpParams& params, c
                                                    FormatParamValue(spec, values[i]) + " is outside " + DescribeRange(spec));
     }
   }
+  if (Status legs = detail::CheckSymmetricLegs(skeleton, "stand-up"); !legs) return legs.error();
   const SagittalRig rig(skeleton);
   auto solved = Solve(rig, params);
   if (!solved) {
     Error e = solved.error();
-    if (e.code == ErrorCode::kInfeasible && e.message.find("chair_height must be within") == std::string::npos) {
+    if (e.message.find("the centre of mass cannot reach") != std::string::npos) {
       e.message += "; " + ChairRange(rig, params);
     }
     return e;
@@ -307,7 +308,13 @@ Expected<Clip> Generate(const Skeleton& skeleton, const StandUpParams& params, c
   Clip clip;
   clip.fps = options.fps;
   clip.skeleton = skeleton;
-  const int n = std::max(3, FrameIntervals(params.duration, options.fps));
+  const int n = FrameIntervals(params.duration, options.fps);
+  if (n < 3) {
+    return MakeError(ErrorCode::kOutOfRange, "stand-up: duration = " + FormatNumber(params.duration) + " s at " +
+                                                 FormatNumber(options.fps) + " fps gives " + std::to_string(n) +
+                                                 " frame intervals; its three phases need at least 3 (duration >= " +
+                                                 FormatNumber(3.0 / options.fps) + " s)");
+  }
   std::array<int, 4> key_frames{};
   for (int k = 0; k < 4; ++k) key_frames[k] = int(std::lround(kKeyTimes[k] * n));
   clip.frames.reserve(n + 1);
@@ -372,8 +379,7 @@ Expected<Clip> Generate(const Skeleton& skeleton, const StandUpParams& params, c
       s.shoulder = Lerp(a.shoulder, b.shoulder, t);  // off the thighs, K1 to K2; down, K3 to K4
       s.elbow = Lerp(a.elbow, b.elbow, t);
     }
-    // the sitting bones touch the seat while the hips are at seat height (until K2, or before it
-    // where K2 had to lift the pelvis off the seat)
+    // the sitting bones touch the seat from K1 to K2, while the hips slide along it
     const bool on_seat = i <= key_frames[1] && s.hip.y() <= solution.keys[0].hip.y() + 1e-6;
     detail::AppendFrame(&clip, rig, s, step / options.fps, on_seat ? seated : feet, 0, i == n ? 2 : phase);
   }

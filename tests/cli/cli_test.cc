@@ -158,6 +158,10 @@ TEST_F(Cli, BadInputsFailClearlyAndWriteNothing) {
       {"generate squat -o missing/x.bvh", "missing/x.bvh: the folder missing does not exist"},
       {"check nothing.json", "nothing.json: cannot be read"},
       {"check up.bvh", "up.bvh: check reads imhap JSON clips (.json)"},
+      {"check up.json --max-skate-mm -1", "threshold skate_mm = -1 must be a non-negative number"},
+      {"generate stand-up --set duration=0.3 --fps 5 -o x.bvh", "stand-up: duration = 0.3 s at 5 fps gives 2 frame intervals"},
+      {"generate squat --set body.l_thigh.length=0.5 -o x.bvh", "squat: the legs differ (l_thigh 0.5 m, r_thigh 0.42875 m)"},
+      {"demo -o out --body examples.json", "examples.json: cannot be read"},
   };
   for (const Case& c : cases) {
     const Result r = Run(c.args);
@@ -183,7 +187,8 @@ TEST_F(Cli, CheckFailsOnASkatingFoot) {
   EXPECT_NEAR(report["foot_skate_mm"]["max"].get<double>(), 5.0, 1e-6);
   EXPECT_EQ(report["foot_skate_mm"]["site"], "l_heel");
   // a looser threshold passes
-  EXPECT_EQ(Run("check s.json --max-skate-mm 6 --max-bone-drift-m 0.01").code, 0);
+  EXPECT_EQ(Run("check s.json --max-skate-mm 6 --max-bone-drift-m 0.01 --max-consistency-m 0.01").code, 0);
+  EXPECT_NE(report["consistency_m"]["positions_vs_rotations"].get<double>(), 0.0);
 }
 
 TEST_F(Cli, DemoWritesFilesAUserCanOpen) {

@@ -53,6 +53,28 @@ TEST(Quality, MeasuresSkateOfAPlantedSite) {
   EXPECT_EQ(CheckClip(clip).max_skate_mm, 0.0);
 }
 
+TEST(Quality, ComparesStoredPositionsWithTheRotationsAndMasses) {
+  Clip clip = StandingClip(3);
+  clip.frames[2].model.joint_positions[Index(Joint::kRElbow)].x() += 0.003;
+  clip.frames[1].com.y() += 0.002;
+  const QualityReport r = CheckClip(clip);
+  EXPECT_NEAR(r.max_fk_error_m, 0.003, 1e-12);
+  EXPECT_EQ(r.fk_error_point, "r_elbow");
+  EXPECT_EQ(r.fk_error_frame, 2);
+  EXPECT_NEAR(r.max_com_error_m, 0.002, 1e-12);
+  EXPECT_EQ(r.com_error_frame, 1);
+  EXPECT_FALSE(r.passed());
+}
+
+TEST(Quality, ThresholdsMustBeNonNegative) {
+  QualityThresholds t;
+  EXPECT_TRUE(ValidateThresholds(t));
+  t.com_target_mm = -2;
+  Status s = ValidateThresholds(t);
+  ASSERT_FALSE(s);
+  EXPECT_EQ(s.error().message, "threshold com_target_mm = -2 must be a non-negative number");
+}
+
 TEST(Quality, MeasuresFloorPenetrationAndBoneDrift) {
   Clip clip = StandingClip(3);
   clip.frames[1].model.site_positions[Index(Site::kLHeel)].y() = -0.002;

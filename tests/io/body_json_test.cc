@@ -11,12 +11,20 @@ TEST(BodyJson, PresetStatureMassAndSegmentOverrides) {
                            "b.json");
   ASSERT_TRUE(body) << body.error().message;
   EXPECT_EQ(body->name, "heavy pelvis");
+  EXPECT_TRUE(body->description.empty());
   EXPECT_EQ(body->segments[Index(Joint::kSacroiliac)].mass, 20.0);
   EXPECT_EQ(body->segments[Index(Joint::kLHip)].length, 0.45);
   EXPECT_EQ(body->segments[Index(Joint::kRHip)].length, 0.45);
   auto sk = BuildSkeleton(*body);
   ASSERT_TRUE(sk);
   EXPECT_GT(sk->total_mass, 70.0);  // the pelvis override adds to the preset's 70 kg
+}
+
+TEST(BodyJson, KeepsTheDescription) {
+  auto body = BodyFromJson(R"({"description": "for the chair study"})", "b.json");
+  ASSERT_TRUE(body);
+  EXPECT_EQ(body->description, "for the chair study");
+  EXPECT_EQ(BuildSkeleton(*body)->description, "for the chair study");
 }
 
 TEST(BodyJson, ErrorsNameTheFileAndTheField) {

@@ -24,6 +24,7 @@ struct SegmentSpec {
 // segment's length. BuildSkeleton validates it and turns it into a Skeleton.
 struct BodyDescription {
   std::string name;
+  std::string description;                         // free text from a body file
   std::string mass_table;                          // which segment-mass table the preset used
   std::array<SegmentSpec, kJointCount> segments{}; // indexed by Joint (the segment it drives)
   double sacroiliac_fraction = 0.0;   // sacroiliac height above the root / sacrum length

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "imhap/core/clip.h"
+#include "imhap/core/expected.h"
 
 namespace imhap {
 
@@ -16,7 +17,11 @@ struct QualityThresholds {
   double com_outside_mm = 1.0;    // CoM projection outside the support, quasi-static motions
   double rom_tolerance_deg = 1e-6;
   double com_target_mm = 2.0;     // CoM projection to its keyframe target
+  double consistency_m = 1e-6;    // stored positions and CoM against the rotations and masses
 };
+
+// Checks that every threshold is a finite non-negative number; the error names it.
+Status ValidateThresholds(const QualityThresholds& thresholds);
 
 struct RomViolation {
   std::string joint;
@@ -44,7 +49,12 @@ struct QualityReport {
   std::string bone_drift_joint;
   double max_com_outside_mm = 0.0;  // over quasi-static frames
   int com_outside_frame = -1;
-  int quasi_static_frames = 0;
+  int quasi_static_frames = 0;     // distinct frames checked for the CoM
+  double max_fk_error_m = 0.0;      // stored joint/site position vs forward kinematics of the rotations
+  std::string fk_error_point;
+  int fk_error_frame = -1;
+  double max_com_error_m = 0.0;     // stored CoM vs the CoM of the segment masses
+  int com_error_frame = -1;
   std::vector<RomViolation> rom_violations;  // one per violating joint (its worst frame)
   std::vector<ComTargetResult> com_targets;
   std::vector<std::string> failures;  // one sentence per threshold that failed

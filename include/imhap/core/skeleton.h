@@ -106,6 +106,7 @@ struct Skeleton {
     site_offsets.fill(Vec3::Zero());
   }
   std::string name;                                 // preset or file name
+  std::string description;                          // free text of a body file
   double stature = 0.0;                             // m, rest height of skull_tip
   double total_mass = 0.0;                          // kg, sum of segment masses
   Vec3 root_rest_position = Vec3::Zero();           // m, world position of humanoid_root at rest

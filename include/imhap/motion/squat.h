@@ -2,12 +2,13 @@
 //
 // Two keyframes: K1 standing; K2 the pelvis back and down until the hip joint centres are at
 // hip_height, the arms raised forward to arm_flexion (their elevation from hanging), the CoM
-// over a point 35 % of the way from heel to toe. Balance is solved in that order of need: a
-// shallow squat only swings the arms; a deeper one moves the knees forward (ankle dorsiflexion,
-// up to ankle_dorsiflexion); the deepest also lean the trunk. Between the keyframes the leg
-// angles and the trunk are interpolated and the arm swing is solved in closed form every frame,
-// so that the CoM's ground projection moves steadily from its standing place to its place at
-// the bottom and never leaves the feet. Heels stay down: a hip height that would need the heels
+// over a point 35 % of the way from heel to toe (deep squats: where it stands). Balance is
+// solved in order of need: the knees move forward (ankle dorsiflexion, up to
+// ankle_dorsiflexion), and deeper squats also lean the trunk; a squat so shallow that neither is
+// needed raises the arms less than arm_flexion. Between the keyframes the leg angles and the
+// arms' elevation grow steadily, and the trunk lean that keeps the CoM on its path (from its
+// standing place to its place at the bottom) is solved at nine points and interpolated, so the
+// CoM's ground projection never leaves the feet and every joint moves smoothly. Heels stay down: a hip height that would need the heels
 // lifted (knee flexion beyond the range-of-motion table, or no balance within the ankle's
 // dorsiflexion limit) is rejected, naming the range that works; heel lift is not implemented.
 #pragma once

@@ -5,9 +5,11 @@
 //      behind the seat's front edge; shins tilted by shank_angle; trunk upright; hands on thighs.
 //   K2 the pelvis slides forward by pelvis_advance and the trunk flexes forward (solved) until
 //      the CoM's ground projection reaches k2_com_target along the foot (0 = heel: the paper).
-//   K3 the pelvis moves forward and up along the line to its standing position (solved) until
-//      the CoM reaches k3_com_target (default 0.73: the ball of the foot, where the toes join it);
-//      where that line is not enough the trunk flexes further.
+//      Past a comfortable 60 deg of lean the pelvis slides further along the seat instead, and
+//      at the seat's edge the trunk leans on up to the hip and lumbar limits.
+//   K3 the pelvis moves forward and up, the thighs turning up about the knees (the shins keep
+//      their K2 tilt), until the CoM reaches k3_com_target (default 0.73: the ball of the foot,
+//      where the toes join it); where 95 % of the turn is not enough the trunk flexes further.
 //   K4 standing, arms down.
 // The feet stay planted (leg IK to fixed ankles). The hands rest on the thighs at K1 and reach
 // forward to arm_raise by K2, which helps bring the CoM over the feet; they come down by K4.
