@@ -1,6 +1,9 @@
 #include "imhap/io/clip_json.h"
 
+#include <charconv>
 #include <cmath>
+#include <initializer_list>
+#include <string_view>
 
 #include "json_util.h"
 
@@ -14,12 +17,6 @@ using detail::Json;
 using detail::Member;
 using detail::Round9;
 using detail::Vec3Json;
-
-Json QuatJson(const Quat& q) {
-  // glTF order x, y, z, w; the sign is fixed so that w >= 0
-  const double s = q.w() < 0 ? -1.0 : 1.0;
-  return Json::array({Round9(s * q.x()), Round9(s * q.y()), Round9(s * q.z()), Round9(s * q.w())});
-}
 
 Json SkeletonJson(const Skeleton& sk) {
   Json j;
@@ -51,27 +48,83 @@ Json SkeletonJson(const Skeleton& sk) {
   return j;
 }
 
-Json FrameJson(const Clip& clip, const ClipFrame& f) {
-  Json j;
-  j["time"] = Round9(f.time);
-  const MotionRecord& motion = clip.motions.at(f.motion);
-  j["motion"] = f.motion;
-  j["phase"] = f.phase < int(motion.phases.size()) ? Json(motion.phases[f.phase]) : Json(f.phase);
-  j["root_translation"] = Vec3Json(f.pose.root_translation);
-  Json rotations;
-  for (int i = 0; i < kJointCount; ++i) rotations[std::string(kJointNames[i])] = QuatJson(f.pose.rotations[i]);
-  j["rotations"] = rotations;
-  Json positions;
-  for (int i = 0; i < kJointCount; ++i) positions[std::string(kJointNames[i])] = Vec3Json(f.model.joint_positions[i]);
-  for (int s = 0; s < kSiteCount; ++s) positions[std::string(kSiteNames[s])] = Vec3Json(f.model.site_positions[s]);
-  j["positions"] = positions;
-  j["com"] = Vec3Json(f.com);
-  Json contacts = Json::array();
-  for (int s = 0; s < kSiteCount; ++s) {
-    if (HasContact(f, Site(s))) contacts.push_back(kSiteNames[s]);
+// appends a number as JSON: rounded to 1e-9, shortest round-trip form, "1.0" not "1"
+void AppendNumber(std::string* out, double v) {
+  char buffer[32];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, Round9(v));
+  const std::string_view text(buffer, std::size_t(result.ptr - buffer));
+  out->append(text);
+  if (text.find_first_of(".e") == std::string_view::npos) out->append(".0");
+}
+
+void AppendArray(std::string* out, std::initializer_list<double> values) {
+  out->push_back('[');
+  bool first = true;
+  for (double v : values) {
+    if (!first) out->push_back(',');
+    first = false;
+    AppendNumber(out, v);
   }
-  j["contacts"] = contacts;
-  return j;
+  out->push_back(']');
+}
+
+void AppendKey(std::string* out, std::string_view key) {
+  out->push_back('"');
+  out->append(key);
+  out->append("\":");
+}
+
+// one frame as a single line of JSON; written by hand because it is the bulk of every file
+void AppendFrame(const Clip& clip, const ClipFrame& f, std::string* out) {
+  out->append("{\"time\":");
+  AppendNumber(out, f.time);
+  out->append(",\"motion\":");
+  out->append(std::to_string(f.motion));
+  out->append(",\"phase\":");
+  const MotionRecord& motion = clip.motions.at(f.motion);
+  if (f.phase < int(motion.phases.size())) {
+    out->append(Json(motion.phases[f.phase]).dump());
+  } else {
+    out->append(std::to_string(f.phase));
+  }
+  out->append(",\"root_translation\":");
+  const Vec3& r = f.pose.root_translation;
+  AppendArray(out, {r.x(), r.y(), r.z()});
+  out->append(",\"rotations\":{");
+  for (int i = 0; i < kJointCount; ++i) {
+    if (i) out->push_back(',');
+    AppendKey(out, kJointNames[i]);
+    // glTF order x, y, z, w; the sign is fixed so that w >= 0
+    const Quat& q = f.pose.rotations[i];
+    const double sign = q.w() < 0 ? -1.0 : 1.0;
+    AppendArray(out, {sign * q.x(), sign * q.y(), sign * q.z(), sign * q.w()});
+  }
+  out->append("},\"positions\":{");
+  for (int i = 0; i < kJointCount; ++i) {
+    if (i) out->push_back(',');
+    AppendKey(out, kJointNames[i]);
+    const Vec3& p = f.model.joint_positions[i];
+    AppendArray(out, {p.x(), p.y(), p.z()});
+  }
+  for (int s = 0; s < kSiteCount; ++s) {
+    out->push_back(',');
+    AppendKey(out, kSiteNames[s]);
+    const Vec3& p = f.model.site_positions[s];
+    AppendArray(out, {p.x(), p.y(), p.z()});
+  }
+  out->append("},\"com\":");
+  AppendArray(out, {f.com.x(), f.com.y(), f.com.z()});
+  out->append(",\"contacts\":[");
+  bool first = true;
+  for (int s = 0; s < kSiteCount; ++s) {
+    if (!HasContact(f, Site(s))) continue;
+    if (!first) out->push_back(',');
+    first = false;
+    out->push_back('"');
+    out->append(kSiteNames[s]);
+    out->push_back('"');
+  }
+  out->append("]}");
 }
 
 }  // namespace
@@ -128,15 +181,19 @@ std::string ClipToJson(const Clip& clip) {
   j["chairs"] = chairs;
   j["frames"] = Json::array();
   // the header is indented; each frame stays on one line so that files remain easy to scan
-  std::string text = j.dump(2);
+  const std::string header = j.dump(2);
   const std::string placeholder = "\"frames\": []";
-  const std::size_t at = text.rfind(placeholder);
-  std::string frames = "\"frames\": [";
+  const std::size_t at = header.rfind(placeholder);
+  std::string text;
+  text.reserve(header.size() + clip.frames.size() * 2600);
+  text.append(header, 0, at);
+  text += "\"frames\": [";
   for (std::size_t i = 0; i < clip.frames.size(); ++i) {
-    frames += (i ? ",\n    " : "\n    ") + FrameJson(clip, clip.frames[i]).dump();
+    text += i ? ",\n    " : "\n    ";
+    AppendFrame(clip, clip.frames[i], &text);
   }
-  frames += clip.frames.empty() ? "]" : "\n  ]";
-  text.replace(at, placeholder.size(), frames);
+  text += clip.frames.empty() ? "]" : "\n  ]";
+  text.append(header, at + placeholder.size(), std::string::npos);
   text += "\n";
   return text;
 }
