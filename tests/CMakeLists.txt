@@ -42,12 +42,19 @@ target_link_libraries(imhap_header_check PRIVATE imhap_core imhap_warnings)
 # Blender's own BVH importer, when Blender is installed (scripts/setup.sh installs it)
 find_program(IMHAP_BLENDER blender)
 if(IMHAP_BLENDER)
-  foreach(case "stand-up;adult-male" "sit-down;adult-female" "squat;child" "rise;tall-adult")
+  foreach(case "stand-up;adult-male;cm" "sit-down;adult-female;cm" "squat;child;m" "rise;tall-adult;m")
     list(GET case 0 motion)
     list(GET case 1 body)
+    list(GET case 2 units)
+    if(units STREQUAL "cm")
+      set(scale 0.01)
+    else()
+      set(scale 1)
+    endif()
     add_test(NAME Blender.BvhImport.${motion}.${body}
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blender/run_bvh_import.sh $<TARGET_FILE:imhap> ${IMHAP_BLENDER}
-                     ${CMAKE_CURRENT_BINARY_DIR}/blender-${motion}-${body} ${motion} --body ${body} --fps 30)
+                     ${CMAKE_CURRENT_BINARY_DIR}/blender-${motion}-${body} ${motion} ${scale}
+                     --body ${body} --fps 30 --bvh-units ${units})
     set_tests_properties(Blender.BvhImport.${motion}.${body} PROPERTIES
                          PASS_REGULAR_EXPRESSION "imhap-blender: frames [0-9]+, worst joint error 0\\.000"
                          FAIL_REGULAR_EXPRESSION "Error|Traceback|differ|not upright")

@@ -13,13 +13,14 @@ builtins.open = _open_without_u
 
 import bpy  # noqa: E402
 
-bvh_path, json_path = sys.argv[sys.argv.index("--") + 1:][:2]
+bvh_path, json_path, scale = sys.argv[sys.argv.index("--") + 1:][:3]
 clip = json.load(open(json_path))
 joints = [j["name"] for j in clip["skeleton"]["joints"]]
 
 bpy.ops.wm.read_factory_settings(use_empty=True)
-# centimetres -> metres; the BVH is Y-up with the character facing +Z
-result = bpy.ops.import_anim.bvh(filepath=bvh_path, global_scale=0.01, axis_forward="-Z", axis_up="Y",
+# scale 0.01 takes centimetres to metres; the BVH is Y-up with the character facing +Z (the
+# importer's defaults for the axes)
+result = bpy.ops.import_anim.bvh(filepath=bvh_path, global_scale=float(scale), axis_forward="-Z", axis_up="Y",
                                  frame_start=1, use_fps_scale=False, update_scene_fps=True,
                                  update_scene_duration=True, rotate_mode="NATIVE")
 assert result == {"FINISHED"}, result

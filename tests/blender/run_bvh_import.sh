@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Generates a clip with imhap and checks it in Blender's BVH importer (tests/blender/import_bvh.py).
-# usage: run_bvh_import.sh IMHAP BLENDER WORKDIR MOTION [imhap generate options]
+# usage: run_bvh_import.sh IMHAP BLENDER WORKDIR MOTION SCALE [imhap generate options]
+#   SCALE is the importer's scale: 0.01 for centimetre files (the default), 1 for --bvh-units m
 set -euo pipefail
-imhap=$1 blender=$2 work=$3 motion=$4
-shift 4
+imhap=$1 blender=$2 work=$3 motion=$4 scale=$5
+shift 5
 mkdir -p "$work"
 "$imhap" generate "$motion" "$@" -o "$work/$motion.bvh" > /dev/null
 "$imhap" generate "$motion" "$@" -o "$work/$motion.json" > /dev/null
@@ -11,4 +12,4 @@ mkdir -p "$work"
 PATH=$(printf '%s' "$PATH" | tr ':' '\n' | grep -v pyenv | paste -sd: -)
 unset PYTHONHOME PYTHONPATH
 exec env PATH="$PATH" "$blender" --background --factory-startup --python-exit-code 1 \
-  --python "$(dirname "$0")/import_bvh.py" -- "$work/$motion.bvh" "$work/$motion.json"
+  --python "$(dirname "$0")/import_bvh.py" -- "$work/$motion.bvh" "$work/$motion.json" "$scale"
