@@ -17,11 +17,13 @@ const Skeleton& DefaultBody() {
   return skeleton;
 }
 
-void BM_Generate(benchmark::State& state, const char* motion) {
+void BM_Generate(benchmark::State& state, const char* motion, const char* duration = nullptr) {
   const Skeleton& skeleton = DefaultBody();
+  std::vector<ParamSetting> settings;
+  if (duration != nullptr) settings.push_back({"duration", duration});
   std::size_t frames = 0;
   for (auto _ : state) {
-    auto clip = GenerateMotion(motion, skeleton, {}, GenerateOptions{60.0});
+    auto clip = GenerateMotion(motion, skeleton, settings, GenerateOptions{60.0});
     if (!clip) state.SkipWithError(clip.error().message.c_str());
     frames = clip->frames.size();
     benchmark::DoNotOptimize(clip->frames.back().com);
@@ -35,6 +37,10 @@ BENCHMARK_CAPTURE(BM_Generate, stand_up, "stand-up")->Unit(benchmark::kMicroseco
 BENCHMARK_CAPTURE(BM_Generate, sit_down, "sit-down")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Generate, squat, "squat")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Generate, rise, "rise")->Unit(benchmark::kMicrosecond);
+// ten times longer clips: the difference to the default ones is the cost of the extra frames
+// alone, without the keyframe solves
+BENCHMARK_CAPTURE(BM_Generate, stand_up_20s, "stand-up", "20")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Generate, squat_15s, "squat", "15")->Unit(benchmark::kMicrosecond);
 
 void BM_ForwardKinematics(benchmark::State& state) {
   const Skeleton& skeleton = DefaultBody();
