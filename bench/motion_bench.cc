@@ -7,6 +7,7 @@
 #include "imhap/io/bvh.h"
 #include "imhap/io/clip_json.h"
 #include "imhap/motion/motion.h"
+#include "imhap/motion/sequence.h"
 
 namespace {
 
@@ -41,6 +42,23 @@ BENCHMARK_CAPTURE(BM_Generate, rise, "rise")->Unit(benchmark::kMicrosecond);
 // alone, without the keyframe solves
 BENCHMARK_CAPTURE(BM_Generate, stand_up_20s, "stand-up", "20")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Generate, squat_15s, "squat", "15")->Unit(benchmark::kMicrosecond);
+
+// the demo: stand-up, squat, rise, sit-down as one sequence (four solves, 421 frames, joins)
+void BM_Sequence(benchmark::State& state) {
+  const Skeleton& skeleton = DefaultBody();
+  std::vector<SequenceStep> steps;
+  for (const char* m : {"stand-up", "squat", "rise", "sit-down"}) steps.push_back({m, {}, "bench"});
+  std::size_t frames = 0;
+  for (auto _ : state) {
+    auto clip = GenerateSequence(skeleton, steps, GenerateOptions{60.0});
+    if (!clip) state.SkipWithError(clip.error().message.c_str());
+    frames = clip->frames.size();
+    benchmark::DoNotOptimize(clip->frames.back().com);
+  }
+  state.SetItemsProcessed(int64_t(state.iterations() * frames));
+  state.counters["frames"] = double(frames);
+}
+BENCHMARK(BM_Sequence)->Unit(benchmark::kMicrosecond);
 
 void BM_ForwardKinematics(benchmark::State& state) {
   const Skeleton& skeleton = DefaultBody();

@@ -11,8 +11,10 @@ endfunction()
 imhap_test(core_tests
   core/body_test.cc core/clip_test.cc core/curves_test.cc core/fast_math_test.cc core/kinematics_test.cc
   core/quality_test.cc core/rom_test.cc core/skeleton_test.cc)
-imhap_test(motion_tests motion/motion_test.cc motion/params_test.cc motion/squat_test.cc motion/stand_up_test.cc)
-imhap_test(io_tests io/atomic_file_test.cc io/body_json_test.cc io/bvh_test.cc io/clip_json_test.cc)
+imhap_test(motion_tests motion/motion_test.cc motion/params_test.cc motion/sequence_test.cc motion/squat_test.cc
+  motion/stand_up_test.cc)
+imhap_test(io_tests io/atomic_file_test.cc io/body_json_test.cc io/bvh_test.cc io/clip_json_test.cc
+  io/sequence_json_test.cc)
 
 # an independent BVH reader for the round-trip test, when Assimp is installed
 find_package(assimp QUIET)

@@ -20,7 +20,9 @@
 #include "imhap/io/body_json.h"
 #include "imhap/io/bvh.h"
 #include "imhap/io/clip_json.h"
+#include "imhap/io/sequence_json.h"
 #include "imhap/motion/motion.h"
+#include "imhap/motion/sequence.h"
 
 namespace {
 
@@ -53,10 +55,15 @@ void AddBodyOptions(CLI::App* app, BodyOptions* options) {
 }
 
 // builds the skeleton from a preset or file, --stature/--mass, and body.* settings
-Expected<Skeleton> ResolveBody(const BodyOptions& options, const std::vector<ParamSetting>& body_settings) {
+Expected<Skeleton> ResolveBody(const BodyOptions& options, const std::vector<ParamSetting>& body_settings,
+                               const std::optional<BodyDescription>& inline_body = std::nullopt) {
   Expected<BodyDescription> body = MakeError(ErrorCode::kNotFound, "");
   const bool is_file = EndsWith(options.body, ".json") || options.body.find('/') != std::string::npos;
-  if (is_file) {
+  if (inline_body) {
+    body = *inline_body;
+    Status scaled = ScaleBody(&*body, options.stature, options.mass);
+    if (!scaled) return scaled.error();
+  } else if (is_file) {
     body = LoadBodyFile(options.body);
     if (!body) return body.error();
     Status scaled = ScaleBody(&*body, options.stature, options.mass);
@@ -184,6 +191,9 @@ int RunMotions(bool json) {
 // --- generate -------------------------------------------------------------------------------
 struct GenerateArgs {
   std::string motion;
+  std::string sequence;  // a sequence file instead of one motion
+  bool fps_given = false;
+  bool body_given = false;
   std::vector<std::string> sets;
   std::string output;
   double fps = 60.0;
@@ -195,19 +205,39 @@ int RunGenerate(const GenerateArgs& args) {
   auto units = ParseBvhUnits(args.bvh_units);
   if (!units) return Fail(units.error().message);
   if (auto format = FormatOf(args.output); !format) return Fail(format.error().message);
+  if (args.motion.empty() == args.sequence.empty()) {
+    return Fail("generate takes a motion name or --sequence FILE (one of them)");
+  }
   auto split = SplitSettings(args.sets);
   if (!split) return Fail(split.error().message);
-  auto skeleton = ResolveBody(args.body, split->first);
+  // a sequence file brings its body and frame rate; the command line overrides them
+  std::optional<SequenceFile> sequence;
+  BodyOptions body = args.body;
+  GenerateOptions options{args.fps};
+  if (!args.sequence.empty()) {
+    auto file = LoadSequenceFile(args.sequence);
+    if (!file) return Fail(file.error().message);
+    if (!split->second.empty()) {
+      return Fail("--set " + split->second.front().name + ": with --sequence, set motion parameters in the sequence file");
+    }
+    sequence = std::move(*file);
+    if (!args.body_given) body.body = sequence->body;
+    if (!args.fps_given && sequence->fps) options.fps = *sequence->fps;
+  }
+  auto skeleton = ResolveBody(body, split->first,
+                              sequence && !args.body_given ? sequence->inline_body : std::nullopt);
   if (!skeleton) return Fail(skeleton.error().message);
   const auto start = std::chrono::steady_clock::now();
-  auto clip = GenerateMotion(args.motion, *skeleton, split->second, GenerateOptions{args.fps});
+  auto clip = sequence ? GenerateSequence(*skeleton, sequence->steps, options)
+                       : GenerateMotion(args.motion, *skeleton, split->second, options);
   const double micros = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
   if (!clip) return Fail(clip.error().message);
   if (Status written = WriteClip(*clip, args.output, *units); !written) return Fail(written.error().message);
-  std::printf("wrote %s: %s, %zu frames, %.3f s at %g fps, generated in %.0f us\n", args.output.c_str(),
-              args.motion.c_str(), clip->frames.size(), clip->duration(), clip->fps, micros);
+  std::string what = sequence ? std::to_string(clip->motions.size()) + " motions" : args.motion;
+  std::printf("wrote %s: %s, %zu frames, %.3f s at %g fps, generated in %.0f us\n", args.output.c_str(), what.c_str(),
+              clip->frames.size(), clip->duration(), clip->fps, micros);
   for (const MotionRecord& m : clip->motions) {
-    for (const std::string& note : m.notes) std::printf("note: %s\n", note.c_str());
+    for (const std::string& note : m.notes) std::printf("note: %s: %s\n", m.motion.c_str(), note.c_str());
   }
   return 0;
 }
@@ -267,16 +297,21 @@ int RunDemo(const std::string& folder, double fps, const BodyOptions& body) {
   std::printf("%-10s %7s %9s %12s\n", "motion", "frames", "duration", "generation");
   // generate everything first, so that a failure writes nothing
   std::vector<Clip> clips;
-  Clip demo;
   for (const std::string& name : chain) {
     const auto start = std::chrono::steady_clock::now();
     auto clip = GenerateMotion(name, *skeleton, {}, GenerateOptions{fps});
     const double micros = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
     if (!clip) return Fail(clip.error().message);
     std::printf("%-10s %7zu %7.3f s %9.0f us\n", name.c_str(), clip->frames.size(), clip->duration(), micros);
-    if (Status s = AppendClip(&demo, *clip); !s) return Fail(s.error().message);
     clips.push_back(std::move(*clip));
   }
+  std::vector<SequenceStep> steps;
+  for (const std::string& name : chain) steps.push_back({name, {}, "demo"});
+  const auto start = std::chrono::steady_clock::now();
+  auto chained = GenerateSequence(*skeleton, steps, GenerateOptions{fps});
+  const double micros = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+  if (!chained) return Fail(chained.error().message);
+  const Clip& demo = *chained;
   std::error_code ec;
   std::filesystem::create_directories(folder, ec);
   if (ec) return Fail(folder + ": cannot create the folder (" + ec.message() + ")");
@@ -290,7 +325,8 @@ int RunDemo(const std::string& folder, double fps, const BodyOptions& body) {
     }
   }
   const QualityReport report = CheckClip(demo);
-  std::printf("%-10s %7zu %7.3f s   (all four, one clip)\n", "demo", demo.frames.size(), demo.duration());
+  std::printf("%-10s %7zu %7.3f s %9.0f us   (the four as one sequence)\n", "demo", demo.frames.size(), demo.duration(),
+              micros);
   std::printf("quality: foot skate %.4f mm, floor penetration %.4f mm, CoM outside support %.3f mm, "
               "%zu range-of-motion violations: %s\n",
               report.max_skate_mm, report.max_penetration_mm, report.max_com_outside_mm, report.rom_violations.size(),
@@ -316,7 +352,8 @@ int main(int argc, char** argv) {
 
   GenerateArgs gen;
   CLI::App* generate = app.add_subcommand("generate", "generate a motion clip");
-  generate->add_option("motion", gen.motion, "motion name (see imhap motions)")->required();
+  generate->add_option("motion", gen.motion, "motion name (see imhap motions)");
+  generate->add_option("--sequence", gen.sequence, "sequence file (.json) instead of one motion");
   generate->add_option("--set", gen.sets, "parameter=value, or body.<segment>.length|mass=value (repeatable)");
   generate->add_option("-o,--output", gen.output, "output file: .bvh or .json")->required();
   generate->add_option("--fps", gen.fps, "frames per second")->capture_default_str();
@@ -353,7 +390,11 @@ int main(int argc, char** argv) {
   }
   if (bodies->parsed()) return RunBodies(bodies_json);
   if (motions->parsed()) return RunMotions(motions_json);
-  if (generate->parsed()) return RunGenerate(gen);
+  if (generate->parsed()) {
+    gen.fps_given = generate->count("--fps") > 0;
+    gen.body_given = generate->count("--body") > 0;
+    return RunGenerate(gen);
+  }
   if (check->parsed()) return RunCheck(check_file, thresholds);
   if (demo->parsed()) return RunDemo(demo_folder, demo_fps, demo_body);
   return Fail("no command given (see imhap --help)");

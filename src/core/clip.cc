@@ -43,11 +43,12 @@ Status AppendClip(Clip* clip, const Clip& next, double max_jump) {
   const int offset = int(clip->frames.size()) - 1;
   const int motion_offset = int(clip->motions.size());
   const double time_offset = last.time;
+  const std::size_t needed = clip->frames.size() + next.frames.size() - 1;
+  if (clip->frames.capacity() < needed) clip->frames.reserve(std::max(needed, 2 * clip->frames.capacity()));
   for (std::size_t i = 1; i < next.frames.size(); ++i) {
-    ClipFrame f = next.frames[i];
+    ClipFrame& f = clip->frames.emplace_back(next.frames[i]);
     f.time += time_offset;
     f.motion += motion_offset;
-    clip->frames.push_back(f);
   }
   for (MotionRecord m : next.motions) {
     m.first_frame += offset;

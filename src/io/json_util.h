@@ -20,9 +20,15 @@ inline Expected<Json> ParseJson(std::string_view text, const std::string& source
     return Json::parse(text.begin(), text.end());
   } catch (const nlohmann::json::parse_error& e) {
     const std::size_t offset = e.byte > 0 ? e.byte - 1 : 0;
+    // nlohmann says "[json.exception.parse_error.101] parse error at line 2, column 21: why";
+    // keep "why", the position is given in our own form
     std::string what = e.what();
-    const std::size_t colon = what.find("parse error");
-    if (colon != std::string::npos) what = what.substr(colon);
+    const std::size_t at = what.find("parse error");
+    if (at != std::string::npos) what = what.substr(at);
+    if (what.rfind("parse error at line", 0) == 0) {
+      const std::size_t colon = what.find(": ");
+      if (colon != std::string::npos) what = "parse error: " + what.substr(colon + 2);
+    }
     return MakeError(ErrorCode::kParse, source + ": " + TextPosition(text, offset) + ": " + what);
   } catch (const nlohmann::json::exception& e) {
     // e.g. a number too large for a double

@@ -23,23 +23,41 @@ Expected<Clip> Rise(const Skeleton& s, std::span<const double> v, const Generate
   return GenerateRise(s, SquatParams::FromValues(v), o);
 }
 
+constexpr std::string_view kChairState[] = {"chair_height", "sitting_depth", "shank_angle", "pelvis_advance",
+                                            "k2_com_target", "k3_com_target", "arm_raise"};
+constexpr std::string_view kSquatState[] = {"hip_height", "ankle_dorsiflexion", "arm_flexion"};
+
 const MotionInfo kMotions[] = {
     {"stand-up", "stand up from a chair (paper 4.1)",
      "K1 seated; K2 trunk forward until the CoM is over the heel; K3 pelvis forward and up until the "
      "CoM is over the toe; K4 standing",
-     StandUpParams::Specs(), &StandUp},
+     StandUpParams::Specs(), &StandUp, Posture::kSeated, Posture::kStanding, kChairState},
     {"sit-down", "sit down on a chair: stand-up reversed frame for frame",
-     "stand-up's keyframes in reverse order: K4 standing ... K1 seated", StandUpParams::Specs(), &SitDown},
+     "stand-up's keyframes in reverse order: K4 standing ... K1 seated", StandUpParams::Specs(), &SitDown,
+     Posture::kStanding, Posture::kSeated, kChairState},
     {"squat", "squat down to a hip height, arms forward for balance (paper 4.2)",
      "K1 standing; K2 hips at hip_height, trunk and arms solved so the CoM stays over the feet",
-     SquatParams::Specs(), &Squat},
+     SquatParams::Specs(), &Squat, Posture::kStanding, Posture::kSquatting, kSquatState},
     {"rise", "rise from a squat: squat reversed frame for frame",
-     "squat's keyframes in reverse order: K2 squatting, K1 standing", SquatParams::Specs(), &Rise},
+     "squat's keyframes in reverse order: K2 squatting, K1 standing", SquatParams::Specs(), &Rise,
+     Posture::kSquatting, Posture::kStanding, kSquatState},
 };
 
 }  // namespace
 
 std::span<const MotionInfo> Motions() { return kMotions; }
+
+std::string_view PostureName(Posture posture) {
+  switch (posture) {
+    case Posture::kSeated:
+      return "seated";
+    case Posture::kStanding:
+      return "standing";
+    case Posture::kSquatting:
+      return "squatting";
+  }
+  return "?";
+}
 
 const MotionInfo* FindMotion(std::string_view name) {
   for (const MotionInfo& m : kMotions) {

@@ -113,6 +113,30 @@ TEST_F(Cli, TheReadmeExamplesRun) {
   EXPECT_EQ(r.code, 0) << r.err;
 }
 
+TEST_F(Cli, SequenceFilesRun) {
+  const std::string examples = IMHAP_SOURCE_DIR "/examples/sequences/";
+  Result r = Run("generate --sequence '" + examples + "low-postures.json' -o low.bvh");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("wrote low.bvh: 4 motions, 421 frames"), std::string::npos) << r.out;
+  r = Run("generate --sequence '" + examples + "heavy-pelvis.json' -o heavy.json");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(Run("check heavy.json").code, 0);
+  // the command line's body and fps override the file's
+  r = Run("generate --sequence '" + examples + "low-postures.json' --body child --fps 30 -o child.json");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("211 frames, 7.000 s at 30 fps"), std::string::npos) << r.out;
+  std::ofstream(folder_ / "bad.json") << "{\"sequence\": [{\"motion\": \"stand-up\"}, {\"motion\": \"rise\"}]}";
+  r = Run("generate --sequence bad.json -o bad.bvh");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("bad.json: sequence[1]: 'rise' starts squatting but 'stand-up' before it ends standing; insert "
+                       "'squat' between them"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(Exists("bad.bvh"));
+  r = Run("generate squat --sequence bad.json -o bad.bvh");
+  EXPECT_NE(r.err.find("generate takes a motion name or --sequence FILE (one of them)"), std::string::npos) << r.err;
+}
+
 TEST_F(Cli, OutputIsByteIdenticalForTheSameInput) {
   ASSERT_EQ(Run("generate squat -o a.json").code, 0);
   ASSERT_EQ(Run("generate squat -o b.json").code, 0);

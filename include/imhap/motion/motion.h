@@ -14,6 +14,10 @@ struct GenerateOptions {
 };
 inline constexpr double kMinFps = 1.0, kMaxFps = 1000.0;
 
+// The posture a motion starts or ends in; consecutive motions of a sequence must agree.
+enum class Posture { kSeated, kStanding, kSquatting };
+std::string_view PostureName(Posture posture);  // "seated", "standing", "squatting"
+
 // A motion generator (the paper's local planner) and what it takes.
 struct MotionInfo {
   std::string_view name;         // "stand-up"
@@ -23,6 +27,12 @@ struct MotionInfo {
   // values in spec order, as ResolveParams returns them
   Expected<Clip> (*generate)(const Skeleton& skeleton, std::span<const double> values,
                              const GenerateOptions& options);
+  Posture start, end;
+  // parameters that describe a posture shared with other motions (the chair, the squat's
+  // depth): in a sequence they carry over from the last earlier motion that had them, unless the
+  // step sets them, so that sit-down reverses the stand-up before it and rise starts from the
+  // squat's depth
+  std::span<const std::string_view> carried;
 };
 
 // Every motion: stand-up, sit-down, squat, rise.
