@@ -20,20 +20,6 @@ double Ease(Easing easing, double t) {
   return t;
 }
 
-std::string_view EasingName(Easing easing) {
-  switch (easing) {
-    case Easing::kLinear:
-      return "linear";
-    case Easing::kEaseIn:
-      return "ease-in";
-    case Easing::kEaseOut:
-      return "ease-out";
-    case Easing::kEaseInOut:
-      return "ease-in-out";
-  }
-  return "linear";
-}
-
 CubicBezier::CubicBezier(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3)
     : points_{p0, p1, p2, p3} {
   // cumulative arc length at kTableSize + 1 parameter values

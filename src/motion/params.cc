@@ -111,6 +111,29 @@ Expected<std::vector<double>> ResolveParams(std::string_view motion, std::span<c
   return values;
 }
 
+Status CheckRanges(std::string_view motion, std::span<const ParamSpec> specs, std::span<const double> values) {
+  for (std::size_t i = 0; i < specs.size() && i < values.size(); ++i) {
+    const ParamSpec& spec = specs[i];
+    if (!(values[i] >= spec.min_value && values[i] <= spec.max_value)) {
+      return MakeError(ErrorCode::kOutOfRange, std::string(motion) + ": " + std::string(spec.name) + " = " +
+                                                   FormatParamValue(spec, values[i]) +
+                                                   (spec.unit.empty() ? "" : " " + std::string(spec.unit)) +
+                                                   " is outside " + DescribeRange(spec));
+    }
+  }
+  return Status::Ok();
+}
+
+std::vector<RecordedParameter> RecordParameters(std::span<const ParamSpec> specs, std::span<const double> values) {
+  std::vector<RecordedParameter> recorded;
+  for (std::size_t i = 0; i < specs.size() && i < values.size(); ++i) {
+    const ParamSpec& spec = specs[i];
+    recorded.push_back({std::string(spec.name), values[i], std::string(spec.unit),
+                        spec.kind == ParamKind::kChoice ? FormatParamValue(spec, values[i]) : ""});
+  }
+  return recorded;
+}
+
 Expected<ParamSetting> ParseSetting(std::string_view text) {
   const std::size_t eq = text.find('=');
   if (eq == std::string_view::npos || eq == 0) {

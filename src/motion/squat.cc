@@ -15,7 +15,6 @@ namespace {
 using detail::SagittalRig;
 using detail::SymmetricPose;
 
-constexpr std::string_view kEasingChoices[] = {"linear", "ease-in", "ease-out", "ease-in-out"};
 
 constexpr ParamSpec kSpecs[] = {
     {"hip_height", ParamKind::kNumber, "m", 0.45, 0.10, 1.5,
@@ -25,7 +24,7 @@ constexpr ParamSpec kSpecs[] = {
     {"arm_flexion", ParamKind::kNumber, "deg", 90.0, 0.0, 180.0,
      "arms raised forward at the bottom, from hanging (0) through horizontal (90); they swing forward to keep the balance"},
     {"duration", ParamKind::kNumber, "s", 1.5, 0.2, 30.0, "time from K1 to K2"},
-    {"easing", ParamKind::kChoice, "", 0.0, 0.0, 3.0, "timing from K1 to K2 (the paper: linear)", kEasingChoices},
+    {"easing", ParamKind::kChoice, "", 0.0, 0.0, 3.0, "timing from K1 to K2 (the paper: linear)", kEasingNames},
 };
 
 constexpr double kPelvisShare = 0.4;
@@ -211,14 +210,9 @@ namespace {
 // squat, or its frames stored in reverse order (rise) without a second pass over the frames
 Expected<Clip> Generate(const Skeleton& skeleton, const SquatParams& params, const GenerateOptions& options,
                         bool reverse) {
+  // static ranges first, so that a typed API call gets the command line's messages
   const std::vector<double> values = params.ToValues();
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    const ParamSpec& spec = kSpecs[i];
-    if (!(values[i] >= spec.min_value && values[i] <= spec.max_value)) {
-      return MakeError(ErrorCode::kOutOfRange, "squat: " + std::string(spec.name) + " = " +
-                                                   FormatParamValue(spec, values[i]) + " is outside " + DescribeRange(spec));
-    }
-  }
+  if (Status ranges = CheckRanges("squat", kSpecs, values); !ranges) return ranges.error();
   if (Status legs = detail::CheckSymmetricLegs(skeleton, "squat"); !legs) return legs.error();
   const SagittalRig rig(skeleton);
   auto solved = Solve(rig, params);
@@ -238,10 +232,7 @@ Expected<Clip> Generate(const Skeleton& skeleton, const SquatParams& params, con
   clip.frames.resize(n + 1);
   MotionRecord record;
   record.motion = "squat";
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    record.parameters.push_back({std::string(kSpecs[i].name), values[i], std::string(kSpecs[i].unit),
-                                 kSpecs[i].kind == ParamKind::kChoice ? FormatParamValue(kSpecs[i], values[i]) : ""});
-  }
+  record.parameters = RecordParameters(kSpecs, values);
   record.phases = {"K1-K2"};
   record.first_frame = 0;
   record.last_frame = n;

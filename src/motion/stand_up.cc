@@ -14,7 +14,6 @@ namespace {
 using detail::SagittalRig;
 using detail::SymmetricPose;
 
-constexpr std::string_view kEasingChoices[] = {"linear", "ease-in", "ease-out", "ease-in-out"};
 
 constexpr ParamSpec kSpecs[] = {
     {"chair_height", ParamKind::kNumber, "m", 0.45, 0.15, 1.2, "height of the seat surface above the floor"},
@@ -32,7 +31,7 @@ constexpr ParamSpec kSpecs[] = {
      "how far the arms reach forward at K2 and K3, from hanging (0) through horizontal (90); they leave the thighs after K1"},
     {"duration", ParamKind::kNumber, "s", 2.0, 0.3, 30.0, "time from K1 to K4"},
     {"easing", ParamKind::kChoice, "", 0.0, 0.0, 3.0, "timing within each phase (the paper: linear)",
-     kEasingChoices},
+     kEasingNames},
 };
 
 // the trunk's forward flexion is shared between pelvis tilt and lumbar flexion
@@ -284,15 +283,9 @@ namespace {
 // stand-up, or its frames in reverse order (sit-down) without a second pass over the frames
 Expected<Clip> Generate(const Skeleton& skeleton, const StandUpParams& params, const GenerateOptions& options,
                         bool reverse) {
-  // static ranges first, so a typed API call gets the same messages as the command line
+  // static ranges first, so that a typed API call gets the command line's messages
   const std::vector<double> values = params.ToValues();
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    const ParamSpec& spec = kSpecs[i];
-    if (!(values[i] >= spec.min_value && values[i] <= spec.max_value)) {
-      return MakeError(ErrorCode::kOutOfRange, "stand-up: " + std::string(spec.name) + " = " +
-                                                   FormatParamValue(spec, values[i]) + " is outside " + DescribeRange(spec));
-    }
-  }
+  if (Status ranges = CheckRanges("stand-up", kSpecs, values); !ranges) return ranges.error();
   if (Status legs = detail::CheckSymmetricLegs(skeleton, "stand-up"); !legs) return legs.error();
   const SagittalRig rig(skeleton);
   auto solved = Solve(rig, params);
@@ -321,10 +314,7 @@ Expected<Clip> Generate(const Skeleton& skeleton, const StandUpParams& params, c
 
   MotionRecord record;
   record.motion = "stand-up";
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    record.parameters.push_back({std::string(kSpecs[i].name), values[i], std::string(kSpecs[i].unit),
-                                 kSpecs[i].kind == ParamKind::kChoice ? FormatParamValue(kSpecs[i], values[i]) : ""});
-  }
+  record.parameters = RecordParameters(kSpecs, values);
   record.phases = {"K1-K2", "K2-K3", "K3-K4"};
   record.first_frame = 0;
   record.last_frame = n;

@@ -17,8 +17,9 @@ enum class Easing { kLinear, kEaseIn, kEaseOut, kEaseInOut };
 // ease-in-out: both (3t^2 - 2t^3)
 double Ease(Easing easing, double t);
 
-// Name as used in parameters and files: "linear", "ease-in", "ease-out", "ease-in-out".
-std::string_view EasingName(Easing easing);
+// Names as used in parameters and files, indexed by Easing.
+inline constexpr std::string_view kEasingNames[] = {"linear", "ease-in", "ease-out", "ease-in-out"};
+inline std::string_view EasingName(Easing easing) { return kEasingNames[static_cast<int>(easing)]; }
 
 inline double Lerp(double a, double b, double t) { return a + (b - a) * t; }
 inline Vec3 Lerp(const Vec3& a, const Vec3& b, double t) { return a + (b - a) * t; }

@@ -7,6 +7,7 @@
 #include <string_view>
 #include <vector>
 
+#include "imhap/core/clip.h"
 #include "imhap/core/expected.h"
 
 namespace imhap {
@@ -43,6 +44,13 @@ Expected<std::vector<double>> ResolveParams(std::string_view motion, std::span<c
 
 // Splits "name=value"; fails naming the malformed text.
 Expected<ParamSetting> ParseSetting(std::string_view text);
+
+// Checks values (in spec order) against the specs' ranges, for typed API calls; the error is
+// the one ParseParamValue gives for the same value.
+Status CheckRanges(std::string_view motion, std::span<const ParamSpec> specs, std::span<const double> values);
+
+// The values (in spec order) as a clip records them: user units, choices by name.
+std::vector<RecordedParameter> RecordParameters(std::span<const ParamSpec> specs, std::span<const double> values);
 
 // "[0.2, 1] m" or "one of linear, ease-in-out" for messages.
 std::string DescribeRange(const ParamSpec& spec);
