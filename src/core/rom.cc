@@ -45,7 +45,17 @@ double PitchOf(const Quat& q) {
 double AnatomicalAngleDegrees(Joint joint, const Quat& local_rotation) {
   const auto limit = FindRomLimit(joint);
   const double sign = limit ? limit->sign : 1.0;
-  return RadiansToDegrees(sign * PitchOf(local_rotation));
+  const double angle = RadiansToDegrees(sign * PitchOf(local_rotation));
+  if (!limit) return angle;
+  double best = angle, best_excess = 1e300;
+  for (double candidate : {angle - 360.0, angle, angle + 360.0}) {
+    const double excess = std::max({limit->min_degrees - candidate, candidate - limit->max_degrees, 0.0});
+    if (excess < best_excess) {
+      best_excess = excess;
+      best = candidate;
+    }
+  }
+  return best;
 }
 
 }  // namespace imhap

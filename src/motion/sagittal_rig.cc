@@ -1,6 +1,7 @@
 #include "sagittal_rig.h"
 
 #include <algorithm>
+#include <utility>
 
 #include "imhap/core/format.h"
 #include "imhap/core/rom.h"
@@ -26,15 +27,21 @@ SagittalRig::SagittalRig(const Skeleton& sk) : skeleton(&sk) {
   ischial_height = -sk.site_offsets[Index(Site::kLIschialTuberosity)].y();
 }
 
-Status CheckSymmetricLegs(const Skeleton& sk, std::string_view motion) {
-  for (int j = Index(Joint::kLHip); j <= Index(Joint::kLMetatarsophalangeal); ++j) {
-    const double left = sk.segment_length[j], right = sk.segment_length[j + 4];
+Status CheckSymmetricLimbs(const Skeleton& sk, std::string_view motion) {
+  // (left segment, offset to the right one)
+  const std::pair<Joint, int> limbs[] = {{Joint::kLHip, 4}, {Joint::kLKnee, 4}, {Joint::kLTalocrural, 4},
+                                         {Joint::kLMetatarsophalangeal, 4}, {Joint::kLShoulder, 3},
+                                         {Joint::kLElbow, 3}, {Joint::kLRadiocarpal, 3}};
+  for (const auto& [left_joint, offset] : limbs) {
+    const int j = Index(left_joint);
+    const double left = sk.segment_length[j], right = sk.segment_length[j + offset];
     if (std::abs(left - right) > 1e-9) {
       const std::string name(kSegmentNames[j].substr(2));
+      const char* limbs_name = offset == 4 ? "legs" : "arms";
       return MakeError(ErrorCode::kInfeasible,
-                       std::string(motion) + ": the legs differ (l_" + name + " " + FormatNumber(left) + " m, r_" + name +
-                           " " + FormatNumber(right) + " m); this motion moves both legs alike and needs them equal "
-                           "(set body." + name + ".length to change both)");
+                       std::string(motion) + ": the " + limbs_name + " differ (l_" + name + " " + FormatNumber(left) +
+                           " m, r_" + name + " " + FormatNumber(right) + " m); this motion moves both " + limbs_name +
+                           " alike and needs them equal (set body." + name + ".length to change both)");
     }
   }
   return Status::Ok();

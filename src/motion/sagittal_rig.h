@@ -50,9 +50,9 @@ struct SymmetricPose {
   double trunk() const { return pelvis_tilt + lumbar; }
 };
 
-// The symmetric generators need equal left and right legs: the error names the first segment
-// whose sides differ.
-Status CheckSymmetricLegs(const Skeleton& skeleton, std::string_view motion);
+// The symmetric generators need equal left and right legs and arms: the error names the first
+// segment whose sides differ.
+Status CheckSymmetricLimbs(const Skeleton& skeleton, std::string_view motion);
 
 // The sagittal pose (head half raised against the lean, feet flat, legs by IK). Returns false
 // when the ankle is out of the leg's reach (the leg is then stretched toward it).

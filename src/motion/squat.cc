@@ -213,7 +213,7 @@ Expected<Clip> Generate(const Skeleton& skeleton, const SquatParams& params, con
   // static ranges first, so that a typed API call gets the command line's messages
   const std::vector<double> values = params.ToValues();
   if (Status ranges = CheckRanges("squat", kSpecs, values); !ranges) return ranges.error();
-  if (Status legs = detail::CheckSymmetricLegs(skeleton, "squat"); !legs) return legs.error();
+  if (Status limbs = detail::CheckSymmetricLimbs(skeleton, "squat"); !limbs) return limbs.error();
   const SagittalRig rig(skeleton);
   auto solved = Solve(rig, params);
   if (!solved) {

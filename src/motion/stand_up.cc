@@ -73,8 +73,17 @@ void RaiseArms(SymmetricPose* s, double elevation) {
   s->elbow = 0.0;
 }
 
-double ComZ(const SagittalRig& rig, SymmetricPose s, double lean, double arm_raise) {
+// seated, the pelvis rolls on its sitting bones: as it tilts, the hips drop so that the sitting
+// bones stay on the seat (they hang ischial_height below the hip joints in the pelvis' frame)
+void SitOn(const SagittalRig& rig, double seat, SymmetricPose* s) {
+  s->hip.y() = seat + rig.ischial_height * std::cos(s->pelvis_tilt);
+}
+
+// CoM forward coordinate with the trunk leaning `lean` and the arms raised; `seat` >= 0 keeps
+// the sitting bones on a seat at that height
+double ComZ(const SagittalRig& rig, SymmetricPose s, double lean, double arm_raise, double seat = -1.0) {
   SetLean(&s, lean);
+  if (seat >= 0.0) SitOn(rig, seat, &s);
   RaiseArms(&s, arm_raise);
   return detail::ComOf(rig, s).z();
 }
@@ -85,6 +94,7 @@ Expected<Solution> Solve(const SagittalRig& rig, const StandUpParams& p) {
   Solution out;
   const double arm_raise = DegreesToRadians(p.arm_raise);
   auto com_z = [&](const SymmetricPose& s, double lean) { return ComZ(rig, s, lean, arm_raise); };
+  auto seated_com_z = [&](const SymmetricPose& s, double lean) { return ComZ(rig, s, lean, arm_raise, p.chair_height); };
   const Vec2 ankle(0.0, rig.ankle_rest.y());
   const double foot = rig.toe_z - rig.heel_z;
   out.k2_target_z = rig.heel_z + p.k2_com_target * foot;
@@ -126,7 +136,7 @@ Expected<Solution> Solve(const SagittalRig& rig, const StandUpParams& p) {
   SymmetricPose k2 = k1;
   k2.hip = hip1 + Vec2(p.pelvis_advance, 0.0);
   const double lean_max2 = MaxLean(rig, k2);
-  const double upright = com_z(k2, 0.0);
+  const double upright = seated_com_z(k2, 0.0);
   if (upright > out.k2_target_z) {
     return Infeasible("k2_com_target = " + FormatNumber(p.k2_com_target) +
                       ": the centre of mass is already " + FormatFixed(upright - out.k2_target_z, 3) +
@@ -135,8 +145,8 @@ Expected<Solution> Solve(const SagittalRig& rig, const StandUpParams& p) {
   // the trunk leans up to a comfortable limit; where that is not enough the pelvis slides further
   const double lean_cap2 = std::min(lean_max2, kComfortableLean);
   double lean2 = lean_cap2;
-  if (com_z(k2, lean_cap2) >= out.k2_target_z) {
-    lean2 = detail::SolveIncreasing([&](double x) { return com_z(k2, x); }, 0.0, lean_cap2, out.k2_target_z);
+  if (seated_com_z(k2, lean_cap2) >= out.k2_target_z) {
+    lean2 = detail::SolveIncreasing([&](double x) { return seated_com_z(k2, x); }, 0.0, lean_cap2, out.k2_target_z);
   } else {
     auto slid = [&](double a) {
       SymmetricPose k = k2;
@@ -145,15 +155,16 @@ Expected<Solution> Solve(const SagittalRig& rig, const StandUpParams& p) {
     };
     // slide at most to the seat's edge and until the ankles reach their dorsiflexion limit
     auto dorsiflexion = [&](double a) {
-      const Vec2 hip = hip1 + Vec2(a, 0.0);
+      // the hips as they sit with the pelvis tilted for the comfortable lean
+      const Vec2 hip(hip1.x() + a, p.chair_height + rig.ischial_height * std::cos(kPelvisShare * lean_cap2));
       return RadiansToDegrees(SolveTwoLink(hip, ankle, rig.thigh, rig.shank, true).lower_pitch);
     };
     double slide_max = p.sitting_depth - 0.01;
     if (dorsiflexion(slide_max) > kDorsiflexionLimit) {
       slide_max = detail::SolveIncreasing(dorsiflexion, p.pelvis_advance, slide_max, kDorsiflexionLimit);
     }
-    if (com_z(slid(slide_max), lean_cap2) >= out.k2_target_z) {
-      const double advance = detail::SolveIncreasing([&](double a) { return com_z(slid(a), lean_cap2); },
+    if (seated_com_z(slid(slide_max), lean_cap2) >= out.k2_target_z) {
+      const double advance = detail::SolveIncreasing([&](double a) { return seated_com_z(slid(a), lean_cap2); },
                                                      p.pelvis_advance, slide_max, out.k2_target_z);
       k2 = slid(advance);
       out.notes.push_back("K2: leaning the trunk " + FormatFixed(RadiansToDegrees(lean_cap2), 0) +
@@ -164,19 +175,20 @@ Expected<Solution> Solve(const SagittalRig& rig, const StandUpParams& p) {
       // the seat before the CoM is over the feet: that would be a fall backwards)
       k2 = slid(slide_max);
       const double lean_max = MaxLean(rig, k2);
-      const double leaning = com_z(k2, lean_max);
+      const double leaning = seated_com_z(k2, lean_max);
       if (leaning < out.k2_target_z) {
         return Infeasible("the centre of mass cannot reach the K2 target (k2_com_target = " + FormatNumber(p.k2_com_target) +
                           ") while seated: with the pelvis slid " + FormatFixed(slide_max, 3) + " m and the trunk leaning " +
                           FormatFixed(RadiansToDegrees(lean_max), 1) + " deg (the most the hip and lumbar limits allow, at most 89) it stays " +
                           FormatFixed(out.k2_target_z - leaning, 3) + " m behind, so standing up needs momentum");
       }
-      lean2 = detail::SolveIncreasing([&](double x) { return com_z(k2, x); }, lean_cap2, lean_max, out.k2_target_z);
+      lean2 = detail::SolveIncreasing([&](double x) { return seated_com_z(k2, x); }, lean_cap2, lean_max, out.k2_target_z);
       out.notes.push_back("K2: the pelvis slid " + FormatFixed(slide_max, 3) + " m and the trunk leaned " +
                           FormatFixed(RadiansToDegrees(lean2), 1) + " deg to bring the CoM over the target");
     }
   }
   SetLean(&k2, lean2);
+  SitOn(rig, p.chair_height, &k2);
   RaiseArms(&k2, arm_raise);
   out.keys[1] = k2;
 
@@ -286,7 +298,7 @@ Expected<Clip> Generate(const Skeleton& skeleton, const StandUpParams& params, c
   // static ranges first, so that a typed API call gets the command line's messages
   const std::vector<double> values = params.ToValues();
   if (Status ranges = CheckRanges("stand-up", kSpecs, values); !ranges) return ranges.error();
-  if (Status legs = detail::CheckSymmetricLegs(skeleton, "stand-up"); !legs) return legs.error();
+  if (Status limbs = detail::CheckSymmetricLimbs(skeleton, "stand-up"); !limbs) return limbs.error();
   const SagittalRig rig(skeleton);
   auto solved = Solve(rig, params);
   if (!solved) {
@@ -351,6 +363,8 @@ Expected<Clip> Generate(const Skeleton& skeleton, const StandUpParams& params, c
     if (phase == 0) {
       // on the seat: the hips slide along it
       s.hip = a.hip + t * (b.hip - a.hip);
+      s.pelvis_tilt = Lerp(a.pelvis_tilt, b.pelvis_tilt, t);
+      SitOn(rig, params.chair_height, &s);
     } else {
       // off the seat: leg angles interpolate, so knee flexion and dorsiflexion stay between
       // their keyframe values
@@ -369,8 +383,8 @@ Expected<Clip> Generate(const Skeleton& skeleton, const StandUpParams& params, c
       s.shoulder = Lerp(a.shoulder, b.shoulder, t);  // off the thighs, K1 to K2; down, K3 to K4
       s.elbow = Lerp(a.elbow, b.elbow, t);
     }
-    // the sitting bones touch the seat from K1 to K2, while the hips slide along it
-    const bool on_seat = i <= key_frames[1] && s.hip.y() <= solution.keys[0].hip.y() + 1e-6;
+    // the sitting bones stay on the seat from K1 to K2, while the hips slide along it
+    const bool on_seat = i <= key_frames[1];
     detail::AppendFrame(&clip, rig, s, step / options.fps, on_seat ? seated : feet, 0, i == n ? 2 : phase);
   }
   if (reverse) {

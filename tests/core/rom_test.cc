@@ -20,6 +20,14 @@ TEST(Rom, AnatomicalSignsFollowFlexion) {
   EXPECT_NEAR(AnatomicalAngleDegrees(Joint::kVl5, PitchRotation(DegreesToRadians(20))), 20.0, 1e-9);
 }
 
+TEST(Rom, AnglesPastAHalfTurnReadNearTheirRange) {
+  // shoulder flexion 190 deg is a pitch of -190 = +170 deg; it must read 190, outside [-50, 180]
+  EXPECT_NEAR(AnatomicalAngleDegrees(Joint::kLShoulder, PitchRotation(DegreesToRadians(-190))), 190.0, 1e-9);
+  EXPECT_NEAR(AnatomicalAngleDegrees(Joint::kLShoulder, PitchRotation(DegreesToRadians(-170))), 170.0, 1e-9);
+  // 330 deg of flexion is 30 deg of extension, inside the range
+  EXPECT_NEAR(AnatomicalAngleDegrees(Joint::kLShoulder, PitchRotation(DegreesToRadians(-330))), -30.0, 1e-9);
+}
+
 TEST(Rom, LimitsComeFromTheReferenceTable) {
   const auto knee = FindRomLimit(Joint::kLKnee);
   ASSERT_TRUE(knee);

@@ -66,6 +66,15 @@ TEST(StandUp, KeyframesMatchTheirDefinitions) {
   EXPECT_TRUE(HasContact(k1, Site::kLIschialTuberosity));
   EXPECT_NEAR(TrunkLean(k1), 0.0, 1e-9);
   EXPECT_NEAR(clip->chairs.at(0).seat_front.z() - k1.model.joint_positions[Index(Joint::kLHip)].z(), p.sitting_depth, 1e-9);
+  // K1 to K2: the sitting bones stay on the seat while the pelvis slides and tilts; then leave it
+  for (int f = 0; f <= clip->keyframes[1].frame; ++f) {
+    for (Site s : {Site::kLIschialTuberosity, Site::kRIschialTuberosity}) {
+      EXPECT_NEAR(clip->frames[f].model.site_positions[Index(s)].y(), p.chair_height, 1e-9) << f;
+      EXPECT_TRUE(HasContact(clip->frames[f], s)) << f;
+    }
+  }
+  EXPECT_GT(clip->frames[clip->keyframes[1].frame + 1].model.site_positions[Index(Site::kLIschialTuberosity)].y(),
+            p.chair_height);
   // K2: CoM over the heel (the paper), trunk leaning forward
   EXPECT_NEAR(k2.com.z(), heel.z(), 1e-6);
   EXPECT_GT(TrunkLean(k2), 20.0);

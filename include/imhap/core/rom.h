@@ -31,6 +31,8 @@ std::optional<RomLimit> FindRomLimit(Joint joint);
 double PitchOf(const Quat& local_rotation);
 
 // Anatomical angle of `joint` (degrees) for a local rotation; uses the limit's sign convention.
+// The angle is taken, among its values 360 degrees apart, nearest the joint's range (so a
+// shoulder flexed 190 degrees reads 190, not -170).
 double AnatomicalAngleDegrees(Joint joint, const Quat& local_rotation);
 
 }  // namespace imhap
