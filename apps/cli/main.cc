@@ -2,7 +2,9 @@
 //
 // Exit codes: 0 success, 1 a quality check failed (imhap check), 2 bad input or a failed write.
 
+#include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
@@ -75,9 +77,11 @@ Expected<Skeleton> ResolveBody(const BodyOptions& options, const std::vector<Par
   for (const ParamSetting& s : body_settings) {
     const std::string key = s.name.substr(5);  // after "body."
     char* end = nullptr;
+    errno = 0;
     const double value = std::strtod(s.value.c_str(), &end);
-    if (s.value.empty() || end != s.value.c_str() + s.value.size()) {
-      return MakeError(ErrorCode::kInvalidArgument, s.name + " = '" + s.value + "' is not a number");
+    if (s.value.empty() || end != s.value.c_str() + s.value.size() || errno == ERANGE || !std::isfinite(value)) {
+      return MakeError(ErrorCode::kInvalidArgument, s.name + " = '" + s.value + "' is not a number (" +
+                                                        (EndsWith(s.name, ".mass") ? "kg" : "m") + ")");
     }
     Status status = SetBodyValue(&*body, key, value);
     if (!status) return status.error();

@@ -74,7 +74,8 @@ double CubicBezier::ParameterAtFraction(double fraction) const {
 
 CircularArc::CircularArc(const Vec3& center, const Vec3& start, const Vec3& axis, double angle)
     : center_(center), start_offset_(start - center), axis_(axis.normalized()), angle_(angle),
-      radius_((start - center).norm()) {}
+      // distance from the axis: the part of start - center along the axis does not turn
+      radius_((start_offset_ - start_offset_.dot(axis_) * axis_).norm()) {}
 
 Vec3 CircularArc::Evaluate(double s) const {
   return center_ + Eigen::AngleAxisd(angle_ * s, axis_) * start_offset_;

@@ -191,7 +191,7 @@ QualityReport CheckClip(const Clip& clip, const QualityThresholds& thresholds) {
       }
     }
     const double e = (CenterOfMass(sk, fk) - frame.com).norm();
-    if (e > report.max_com_error_m) {
+    if (e > report.max_com_error_m || std::isnan(e)) {
       report.max_com_error_m = e;
       report.com_error_frame = f;
     }
@@ -246,30 +246,30 @@ QualityReport CheckClip(const Clip& clip, const QualityThresholds& thresholds) {
 
   // verdicts
   auto fail = [&](std::string s) { report.failures.push_back(std::move(s)); };
-  if (report.max_skate_mm > thresholds.skate_mm) {
+  if (!(report.max_skate_mm <= thresholds.skate_mm)) {
     fail("foot skate " + FormatFixed(report.max_skate_mm, 3) + " mm at " + report.skate_site +
          ", frame " + std::to_string(report.skate_frame) + " (limit " + FormatNumber(thresholds.skate_mm) + " mm)");
   }
-  if (report.max_penetration_mm > thresholds.penetration_mm) {
+  if (!(report.max_penetration_mm <= thresholds.penetration_mm)) {
     fail("floor penetration " + FormatFixed(report.max_penetration_mm, 3) + " mm at " +
          report.penetration_point + ", frame " + std::to_string(report.penetration_frame) +
          " (limit " + FormatNumber(thresholds.penetration_mm) + " mm)");
   }
-  if (report.max_bone_drift_m > thresholds.bone_drift_m) {
+  if (!(report.max_bone_drift_m <= thresholds.bone_drift_m)) {
     fail("bone length drift " + FormatNumber(report.max_bone_drift_m) + " m at " +
          report.bone_drift_joint + " (limit " + FormatNumber(thresholds.bone_drift_m) + " m)");
   }
-  if (report.max_fk_error_m > thresholds.consistency_m) {
+  if (!(report.max_fk_error_m <= thresholds.consistency_m)) {
     fail("stored position of " + report.fk_error_point + " at frame " + std::to_string(report.fk_error_frame) +
          " is " + FormatNumber(report.max_fk_error_m) + " m from the forward kinematics of the rotations (limit " +
          FormatNumber(thresholds.consistency_m) + " m)");
   }
-  if (report.max_com_error_m > thresholds.consistency_m) {
+  if (!(report.max_com_error_m <= thresholds.consistency_m)) {
     fail("stored centre of mass at frame " + std::to_string(report.com_error_frame) + " is " +
          FormatNumber(report.max_com_error_m) + " m from the centre of the segment masses (limit " +
          FormatNumber(thresholds.consistency_m) + " m)");
   }
-  if (report.max_com_outside_mm > thresholds.com_outside_mm) {
+  if (!(report.max_com_outside_mm <= thresholds.com_outside_mm)) {
     fail("centre of mass " + FormatFixed(report.max_com_outside_mm, 3) +
          " mm outside the support at frame " + std::to_string(report.com_outside_frame) +
          " (limit " + FormatNumber(thresholds.com_outside_mm) + " mm)");
@@ -280,7 +280,7 @@ QualityReport CheckClip(const Clip& clip, const QualityThresholds& thresholds) {
          FormatNumber(v.max_degrees) + "] deg");
   }
   for (const ComTargetResult& t : report.com_targets) {
-    if (t.distance_mm > thresholds.com_target_mm) {
+    if (!(t.distance_mm <= thresholds.com_target_mm)) {
       fail(t.motion + " " + t.keyframe + ": centre of mass " + FormatFixed(t.distance_mm, 3) +
            " mm from its target (" + t.description + "; limit " + FormatNumber(thresholds.com_target_mm) + " mm)");
     }

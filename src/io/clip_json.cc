@@ -5,6 +5,7 @@
 #include <initializer_list>
 #include <string_view>
 
+#include "imhap/core/format.h"
 #include "json_util.h"
 
 namespace imhap {
@@ -265,6 +266,16 @@ Expected<Clip> ClipFromJson(std::string_view text, const std::string& source) {
     s.segment_mass[i] = *m;
     s.segment_com[i] = *c;
     s.segment_length[i] = *l;
+  }
+  double segments = 0.0;
+  for (double m : s.segment_mass) {
+    if (m < 0.0) return FieldError(source, "skeleton.joints", "a segment mass is negative");
+    segments += m;
+  }
+  if (!(segments > 0.0) || std::abs(segments - s.total_mass) > 1e-6 * std::max(1.0, segments)) {
+    return FieldError(source, "skeleton.total_mass", FormatNumber(s.total_mass) +
+                                                         " kg is not the sum of the segment masses (" +
+                                                         FormatNumber(segments) + " kg), which must be positive");
   }
   const Json* sites = Member(*sk, "sites");
   if (!sites || !sites->is_array()) return FieldError(source, "skeleton.sites", "missing or not an array");

@@ -123,7 +123,7 @@ Expected<Solution> Solve(const SagittalRig& rig, const SquatParams& p) {
     return k ? ComZ(rig, *k, shoulder_for(0.0)) : -1e9;
   };
   SquatKey k;
-  const double shank_min = std::max(0.0, -std::acos(reach));  // 0 unless the legs cannot reach
+  const double shank_min = 0.0;  // knees over the ankles
   if (com_with_shank(shank_min) >= out.target_z) {
     // shallow: knees over the ankles, no lean; the arms rise only as far as the CoM needs
     k = *LegsAt(rig, p.hip_height, shank_min);
@@ -175,16 +175,38 @@ Expected<Solution> Solve(const SagittalRig& rig, const SquatParams& p) {
   return out;
 }
 
-// lowest hip height that Solve accepts, by bisection (for messages)
-double LowestHipHeight(const SagittalRig& rig, SquatParams p) {
-  double lo = 0.05, hi = rig.hip_standing_height - 0.01;
-  p.hip_height = hi;
-  if (!Solve(rig, p)) return hi;
-  for (int i = 0; i < 30; ++i) {
-    p.hip_height = 0.5 * (lo + hi);
-    (Solve(rig, p) ? hi : lo) = p.hip_height;
+// the hip heights Solve accepts with the other parameters as given, for messages: scanned in
+// 5 mm steps, so that a range with gaps is reported as such
+std::string HipHeightRange(const SagittalRig& rig, SquatParams p) {
+  auto works = [&](double h) {
+    p.hip_height = h;
+    return bool(Solve(rig, p));
+  };
+  double lo = -1.0, hi = -1.0;
+  bool gaps = false;
+  const double top = rig.hip_standing_height - 0.01;
+  const int steps = int(std::ceil((top - 0.05) / 0.005));
+  for (int i = 0; i <= steps; ++i) {
+    const double h = std::min(0.05 + 0.005 * i, top);
+    if (!works(h)) continue;
+    if (lo < 0.0) {
+      // refine the lower end between the last height that failed and this one
+      double fail = h - 0.005;
+      lo = h;
+      for (int k = 0; k < 12 && i > 0; ++k) {
+        const double mid = 0.5 * (fail + lo);
+        (works(mid) ? lo : fail) = mid;
+      }
+    }
+    gaps |= hi >= 0.0 && h - hi > 0.0051;
+    hi = h;
   }
-  return hi;
+  if (lo < 0.0) {
+    return "no hip_height works for this body with ankle_dorsiflexion " + FormatNumber(p.ankle_dorsiflexion) +
+           " deg and arm_flexion " + FormatNumber(p.arm_flexion) + " deg";
+  }
+  return std::string("for this body hip_height ") + (gaps ? "works at some heights between [" : "must be within [") +
+         FormatFixed(lo, 3) + ", " + FormatFixed(hi, 3) + "] m (with the other parameters as given)";
 }
 
 }  // namespace
@@ -218,9 +240,8 @@ Expected<Clip> Generate(const Skeleton& skeleton, const SquatParams& params, con
   auto solved = Solve(rig, params);
   if (!solved) {
     Error e = solved.error();
-    const double lowest = LowestHipHeight(rig, params);
-    e.message += "; for this body hip_height must be within [" + FormatFixed(lowest, 3) + ", " +
-                 FormatFixed(rig.hip_standing_height - 0.01, 3) + "] m";
+    // a joint limit at the bottom names its joint; other failures are about the depth
+    if (e.message.find("K2 at hip_height") == std::string::npos) e.message += "; " + HipHeightRange(rig, params);
     return e;
   }
   const Solution& solution = *solved;

@@ -212,7 +212,15 @@ TEST_F(Cli, CheckFailsOnASkatingFoot) {
   EXPECT_EQ(report["foot_skate_mm"]["site"], "l_heel");
   // a looser threshold passes
   EXPECT_EQ(Run("check s.json --max-skate-mm 6 --max-bone-drift-m 0.01 --max-consistency-m 0.01").code, 0);
-  EXPECT_NE(report["consistency_m"]["positions_vs_rotations"].get<double>(), 0.0);
+  EXPECT_GT(report["consistency_m"]["positions_vs_rotations"].get<double>(), 1e-3);  // the edit, 5 mm
+}
+
+TEST_F(Cli, ADemoThatFailsWritesNothing) {
+  // this body stands up but cannot squat to the demo's depth with its heels down
+  const Result r = Run("demo -o out --body '" IMHAP_SOURCE_DIR "/examples/bodies/heavy-pelvis.json'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("squat: hip_height = 0.45 m"), std::string::npos) << r.err;
+  EXPECT_FALSE(Exists("out"));
 }
 
 TEST_F(Cli, DemoWritesFilesAUserCanOpen) {

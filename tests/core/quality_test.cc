@@ -104,6 +104,10 @@ TEST(Quality, ReportsRangeOfMotionViolations) {
   EXPECT_EQ(r.rom_violations[0].joint, "l_knee");
   EXPECT_EQ(r.rom_violations[0].frame, 2);
   EXPECT_NEAR(r.rom_violations[0].angle_degrees, 150.0, 1e-9);
+  // a tolerance of 10 deg lets 145 and 150 pass
+  QualityThresholds loose;
+  loose.rom_tolerance_deg = 10.0;
+  EXPECT_TRUE(CheckClip(clip, loose).rom_violations.empty());
 }
 
 TEST(Quality, SupportRegionIsTheHullOfPlantedFeet) {

@@ -65,6 +65,15 @@ TEST(ClipJson, HoldsTheDocumentedFields) {
   }
 }
 
+TEST(ClipJson, TotalMassMustBeTheSumOfTheSegments) {
+  std::string text = ClipToJson(Generated("squat"));
+  text.replace(text.find("\"total_mass\": 55.0"), 18, "\"total_mass\": 150.0");
+  auto clip = ClipFromJson(text, "m.json");
+  ASSERT_FALSE(clip);
+  EXPECT_EQ(clip.error().message,
+            "m.json: skeleton.total_mass: 150 kg is not the sum of the segment masses (55 kg), which must be positive");
+}
+
 TEST(ClipJson, IsDeterministic) {
   EXPECT_EQ(ClipToJson(Generated("squat")), ClipToJson(Generated("squat")));
 }

@@ -72,6 +72,8 @@ TEST(Motions, ThePapersLowPostureChainIsContinuous) {
   EXPECT_EQ(chain.frames.size(), 121u + 90u + 90u + 120u);
   EXPECT_EQ(chain.motions.size(), 4u);
   test::ExpectValidClip(chain, "chain");
+  // every frame is checked for balance once, the shared ones too
+  EXPECT_EQ(CheckClip(chain).quasi_static_frames, 421);
 }
 
 }  // namespace

@@ -34,23 +34,34 @@ TEST(Squat, ReachesTheHipHeightWithTheCentreOfMassOverTheFeet) {
   auto rng = test::Rng(31);
   for (const std::string& name : test::PresetNames()) {
     const Skeleton sk = PresetSkeleton(name);
-    const double lowest = LowestHip(sk, SquatParams{});
     // the lowest balanced squat with the heels down is below thighs-parallel
-    EXPECT_LT(lowest, 0.27 * sk.stature) << name;
+    EXPECT_LT(LowestHip(sk, SquatParams{}), 0.27 * sk.stature) << name;
+    int generated = 0;
     for (int trial = 0; trial < 25; ++trial) {
       SquatParams p;
+      p.ankle_dorsiflexion = trial < 5 ? 20.0 : Uniform(rng, 10.0, 20.0);
+      p.arm_flexion = trial < 5 ? 90.0 : Uniform(rng, 40.0, 110.0);
+      const double lowest = LowestHip(sk, p);
+      if (lowest > StandingHip(sk) - 0.03) continue;
       p.hip_height = Uniform(rng, lowest + 0.005, StandingHip(sk) - 0.02);
       p.duration = Uniform(rng, 0.8, 2.5);
       p.easing = static_cast<Easing>(trial % 4);
       auto clip = GenerateSquat(sk, p, kOptions);
-      ASSERT_TRUE(clip) << name << " hip_height " << p.hip_height << ": " << clip.error().message;
+      if (!clip) {
+        // the heights that work need not be one interval when the arms and ankles are varied
+        EXPECT_EQ(clip.error().code, ErrorCode::kInfeasible) << clip.error().message;
+        EXPECT_NE(clip.error().message.find("hip_height"), std::string::npos) << clip.error().message;
+        continue;
+      }
+      ++generated;
       const std::string label = name + " hip_height " + std::to_string(p.hip_height);
       test::ExpectValidClip(*clip, label);
-      // smooth at 60 fps: no point's per-frame step changes by 2.5 cm from one frame to
+      // smooth at 60 fps: no point's per-frame step changes by 1.2 cm from one frame to
       // the next (a joint that jumps fails this by far); linear timing starts and stops abruptly
       std::vector<int> kinks;
       if (p.easing != Easing::kEaseInOut) kinks = {0, int(clip->frames.size()) - 1};
-      EXPECT_LT(test::MaxSecondDifference(*clip, kinks), 0.025) << label;
+      // (a second difference scales with 1 / duration^2)
+      EXPECT_LT(test::MaxSecondDifference(*clip, kinks), 0.012 * std::pow(1.5 / p.duration, 2)) << label;
       const ClipFrame& bottom = clip->frames.back();
       EXPECT_NEAR(bottom.model.joint_positions[Index(Joint::kLHip)].y(), p.hip_height, 1e-3) << label;
       EXPECT_NEAR(bottom.model.joint_positions[Index(Joint::kRHip)].y(), p.hip_height, 1e-3) << label;
@@ -66,6 +77,7 @@ TEST(Squat, ReachesTheHipHeightWithTheCentreOfMassOverTheFeet) {
       EXPECT_TRUE(std::abs(bottom.com.z() - (heel + 0.35 * (toe - heel))) < 1e-6 || std::abs(bottom.com.z() - standing) < 1e-6)
           << label << ": " << bottom.com.z();
     }
+    EXPECT_GE(generated, 15) << name;
   }
 }
 

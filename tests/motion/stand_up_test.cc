@@ -121,7 +121,8 @@ TEST(StandUp, RandomSweepOverEveryPreset) {
       if (p.easing != Easing::kEaseInOut) {
         for (const Keyframe& k : clip->keyframes) kinks.push_back(k.frame);
       }
-      EXPECT_LT(test::MaxSecondDifference(*clip, kinks), 0.025) << label;
+      // (a second difference scales with 1 / duration^2)
+      EXPECT_LT(test::MaxSecondDifference(*clip, kinks), 0.012 * std::pow(2.0 / p.duration, 2)) << label;
     }
     EXPECT_GE(generated, 20) << name;
   }
