@@ -20,6 +20,12 @@ inline Vec2 RotatePitch(const Vec2& v, double p) {
   return Vec2(v.y() * s + v.x() * c, v.y() * c - v.x() * s);
 }
 
+// The trunk's forward flexion is shared between pelvis tilt (this part) and lumbar flexion.
+inline constexpr double kPelvisShare = 0.4;
+// Flexion limits the generators keep to, in degrees: the range-of-motion table's (hip 125,
+// lumbar 80, knee 140) less a margin, so that interpolated frames stay inside it.
+inline constexpr double kHipFlexionLimit = 124.0, kLumbarFlexionLimit = 79.0, kKneeFlexionLimit = 139.5;
+
 // Lengths and rest points of a skeleton, in the sagittal plane, (z, y).
 struct SagittalRig {
   explicit SagittalRig(const Skeleton& skeleton);

@@ -14,6 +14,10 @@ namespace {
 
 using detail::SagittalRig;
 using detail::SymmetricPose;
+using detail::kHipFlexionLimit;
+using detail::kKneeFlexionLimit;
+using detail::kLumbarFlexionLimit;
+using detail::kPelvisShare;
 
 
 constexpr ParamSpec kSpecs[] = {
@@ -27,8 +31,6 @@ constexpr ParamSpec kSpecs[] = {
     {"easing", ParamKind::kChoice, "", 0.0, 0.0, 3.0, "timing from K1 to K2 (the paper: linear)", kEasingNames},
 };
 
-constexpr double kPelvisShare = 0.4;
-constexpr double kHipFlexionLimit = 124.0, kLumbarFlexionLimit = 79.0, kKneeFlexionLimit = 139.5;
 
 Error Infeasible(std::string message) { return MakeError(ErrorCode::kInfeasible, "squat: " + std::move(message)); }
 

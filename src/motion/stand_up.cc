@@ -13,6 +13,9 @@ namespace {
 
 using detail::SagittalRig;
 using detail::SymmetricPose;
+using detail::kHipFlexionLimit;
+using detail::kLumbarFlexionLimit;
+using detail::kPelvisShare;
 
 
 constexpr ParamSpec kSpecs[] = {
@@ -34,14 +37,10 @@ constexpr ParamSpec kSpecs[] = {
      kEasingNames},
 };
 
-// the trunk's forward flexion is shared between pelvis tilt and lumbar flexion
-constexpr double kPelvisShare = 0.4;
 // phase boundaries as fractions of the duration: K1->K2, K2->K3, K3->K4
 constexpr std::array<double, 4> kKeyTimes = {0.0, 0.3, 0.6, 1.0};
 // steepest thigh slope, from horizontal, that still counts as sitting
 constexpr double kMaxThighSlope = DegreesToRadians(45.0);
-// hip flexion and lumbar flexion limits kept with a margin (degrees)
-constexpr double kHipFlexionLimit = 124.0, kLumbarFlexionLimit = 79.0;
 constexpr double kDorsiflexionLimit = 19.9;
 // trunk lean beyond which K2 slides the pelvis further instead of leaning more
 constexpr double kComfortableLean = DegreesToRadians(60.0);
