@@ -68,6 +68,13 @@ const MassTable& TableFor(std::string_view name) {
 
 bool IsFinite(double v) { return std::isfinite(v); }
 
+// "body.<field> = <value> <unit> is outside [lo, hi] <unit>" unless value is finite and in range
+Status CheckWholeBody(const char* field, double value, const char* unit, double lo, double hi) {
+  if (IsFinite(value) && value >= lo && value <= hi) return Status::Ok();
+  return MakeError(ErrorCode::kOutOfRange, std::string("body.") + field + " = " + FormatNumber(value) + " " + unit +
+                                               " is outside [" + FormatNumber(lo) + ", " + FormatNumber(hi) + "] " + unit);
+}
+
 }  // namespace
 
 std::span<const BodyPreset> BodyPresets() { return kPresets; }
@@ -86,16 +93,8 @@ Expected<BodyDescription> MakePresetBody(std::string_view preset_name, std::opti
   }
   const double h = stature.value_or(preset->stature);
   const double m = mass.value_or(preset->mass);
-  if (!IsFinite(h) || h < kMinStature || h > kMaxStature) {
-    return MakeError(ErrorCode::kOutOfRange, "body.stature = " + FormatNumber(h) +
-                                                 " m is outside [" + FormatNumber(kMinStature) +
-                                                 ", " + FormatNumber(kMaxStature) + "] m");
-  }
-  if (!IsFinite(m) || m < kMinMass || m > kMaxMass) {
-    return MakeError(ErrorCode::kOutOfRange, "body.mass = " + FormatNumber(m) + " kg is outside [" +
-                                                 FormatNumber(kMinMass) + ", " +
-                                                 FormatNumber(kMaxMass) + "] kg");
-  }
+  if (Status ok = CheckWholeBody("stature", h, "m", kMinStature, kMaxStature); !ok) return ok.error();
+  if (Status ok = CheckWholeBody("mass", m, "kg", kMinMass, kMaxMass); !ok) return ok.error();
   const MassTable& t = TableFor(preset->mass_table);
 
   BodyDescription body;
@@ -162,10 +161,7 @@ Status ScaleBody(BodyDescription* body, std::optional<double> stature, std::opti
   auto current = BuildSkeleton(*body);
   if (!current) return current.error();
   if (stature) {
-    if (!IsFinite(*stature) || *stature < kMinStature || *stature > kMaxStature) {
-      return MakeError(ErrorCode::kOutOfRange, "body.stature = " + FormatNumber(*stature) + " m is outside [" +
-                                                   FormatNumber(kMinStature) + ", " + FormatNumber(kMaxStature) + "] m");
-    }
+    if (Status ok = CheckWholeBody("stature", *stature, "m", kMinStature, kMaxStature); !ok) return ok;
     const double ratio = *stature / current->stature;
     for (SegmentSpec& s : body->segments) s.length *= ratio;
     body->shoulder_half_width *= ratio;
@@ -173,10 +169,7 @@ Status ScaleBody(BodyDescription* body, std::optional<double> stature, std::opti
     body->foot_breadth *= ratio;
   }
   if (mass) {
-    if (!IsFinite(*mass) || *mass < kMinMass || *mass > kMaxMass) {
-      return MakeError(ErrorCode::kOutOfRange, "body.mass = " + FormatNumber(*mass) + " kg is outside [" +
-                                                   FormatNumber(kMinMass) + ", " + FormatNumber(kMaxMass) + "] kg");
-    }
+    if (Status ok = CheckWholeBody("mass", *mass, "kg", kMinMass, kMaxMass); !ok) return ok;
     const double ratio = *mass / current->total_mass;
     for (SegmentSpec& s : body->segments) s.mass *= ratio;
   }
