@@ -43,6 +43,25 @@ BENCHMARK_CAPTURE(BM_Generate, rise, "rise")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Generate, stand_up_20s, "stand-up", "20")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Generate, squat_15s, "squat", "15")->Unit(benchmark::kMicrosecond);
 
+// stepping motions by number of steps: the difference between 40 and 4 steps over 36 is the
+// cost of one step alone, without the start and closing steps and the checks of the first ones
+void BM_Steps(benchmark::State& state, const char* motion) {
+  const Skeleton& skeleton = DefaultBody();
+  const std::vector<ParamSetting> settings = {{"steps", std::to_string(state.range(0))}};
+  std::size_t frames = 0;
+  for (auto _ : state) {
+    auto clip = GenerateMotion(motion, skeleton, settings, GenerateOptions{60.0});
+    if (!clip) state.SkipWithError(clip.error().message.c_str());
+    frames = clip->frames.size();
+    benchmark::DoNotOptimize(clip->frames.back().com);
+  }
+  state.SetItemsProcessed(int64_t(state.iterations() * frames));
+  state.counters["frames"] = double(frames);
+  state.counters["ns_per_frame"] = benchmark::Counter(double(state.iterations() * frames),
+                                                      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK_CAPTURE(BM_Steps, walk, "walk")->Arg(1)->Arg(4)->Arg(40)->Unit(benchmark::kMicrosecond);
+
 // the demo: stand-up, squat, rise, sit-down as one sequence (four solves, 421 frames, joins)
 void BM_Sequence(benchmark::State& state) {
   const Skeleton& skeleton = DefaultBody();

@@ -69,6 +69,30 @@ Status AppendClip(Clip* clip, const Clip& next, double max_jump) {
   return Status::Ok();
 }
 
+void PlaceClip(Clip* clip, const Vec3& offset, double heading) {
+  const Quat turn = YawRotation(heading);
+  const Eigen::Matrix3d r = turn.toRotationMatrix();
+  for (ClipFrame& f : clip->frames) {
+    f.pose.root_translation = r * f.pose.root_translation + offset;
+    f.pose.rotations[0] = turn * f.pose.rotations[0];
+    for (int j = 0; j < kJointCount; ++j) {
+      f.model.joint_positions[j] = r * f.model.joint_positions[j] + offset;
+      f.model.joint_orientations[j] = turn * f.model.joint_orientations[j];
+    }
+    for (Vec3& s : f.model.site_positions) s = r * s + offset;
+    f.com = r * f.com + offset;
+  }
+  for (Chair& c : clip->chairs) {
+    c.seat_front = r * c.seat_front + offset;
+    c.facing += heading;
+  }
+  for (MotionRecord& m : clip->motions) {
+    for (ComTarget& t : m.com_targets) t.point = r * t.point + offset;
+    m.end_position = r * m.end_position + offset;
+    m.end_heading += heading;
+  }
+}
+
 Clip ReverseClip(Clip clip, const std::string& motion_name) {
   const int n = int(clip.frames.size());
   std::vector<double> times(n);

@@ -6,6 +6,7 @@
 #include "imhap/core/format.h"
 #include "imhap/motion/squat.h"
 #include "imhap/motion/stand_up.h"
+#include "imhap/motion/walk.h"
 
 namespace imhap {
 namespace {
@@ -18,6 +19,9 @@ Expected<Clip> SitDown(const Skeleton& s, std::span<const double> v, const Gener
 }
 Expected<Clip> Squat(const Skeleton& s, std::span<const double> v, const GenerateOptions& o) {
   return GenerateSquat(s, SquatParams::FromValues(v), o);
+}
+Expected<Clip> Walk(const Skeleton& s, std::span<const double> v, const GenerateOptions& o) {
+  return GenerateWalk(s, WalkParams::FromValues(v), o);
 }
 Expected<Clip> Rise(const Skeleton& s, std::span<const double> v, const GenerateOptions& o) {
   return GenerateRise(s, SquatParams::FromValues(v), o);
@@ -41,6 +45,10 @@ const MotionInfo kMotions[] = {
     {"rise", "rise from a squat: squat reversed frame for frame",
      "squat's keyframes in reverse order: K2 squatting, K1 standing", SquatParams::Specs(), &Rise,
      Posture::kSquatting, Posture::kStanding, kSquatState},
+    {"walk", "walk a number of steps along the heading, from standing to standing (paper 4.3)",
+     "per step K1 swing heel at step_height, stance leg at forward_angle; K2 heel strike, the legs an "
+     "isosceles triangle on the heel prints with base step_length; K3 toe off, front leg at backward_angle",
+     WalkParams::Specs(), &Walk, Posture::kStanding, Posture::kStanding, {}},
 };
 
 }  // namespace

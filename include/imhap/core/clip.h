@@ -59,6 +59,13 @@ struct MotionRecord {
   bool quasi_static = false;                 // the CoM must stay over the support every frame
   std::vector<ComTarget> com_targets;
   std::vector<std::string> notes;            // decisions the generator made, for the user
+  // where the motion leaves the character, in the clip's world: the ground point under it
+  // (y = 0) and its heading (rad about +Y, 0 = facing +Z); the next motion of a sequence starts
+  // there. Motions on the spot leave both where they started.
+  Vec3 end_position = Vec3::Zero();
+  double end_heading = 0.0;
+  // the foot a following stepping motion should lead with ("left", "right"), empty if any
+  std::string next_lead;
 };
 
 // A chair in the clip's scene.
@@ -88,6 +95,11 @@ int FrameIntervals(double duration, double fps);
 // are shifted. Fails naming both motions and the jump when they do not meet, or when the
 // skeletons differ. An empty `clip` becomes a copy of `next`.
 Status AppendClip(Clip* clip, const Clip& next, double max_jump = 1e-3);
+
+// Moves a whole clip on the ground: every position is turned by `heading` (rad about +Y) and
+// moved by `offset` (its y should be 0), every world orientation turned; chairs, CoM targets and
+// the motions' end placements follow.
+void PlaceClip(Clip* clip, const Vec3& offset, double heading);
 
 // Reverses a clip frame for frame (times run forward again; keyframe and phase labels follow
 // their frames). sit-down is stand-up reversed, rise is squat reversed.

@@ -1,0 +1,130 @@
+#include "gait.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace imhap::detail {
+namespace {
+Vec2 ZY(const Vec3& v) { return Vec2(v.z(), v.y()); }
+}  // namespace
+
+FootGeometry::FootGeometry(const Skeleton& sk) {
+  heel = ZY(sk.site_offsets[Index(Site::kLHeel)]);
+  ball = ZY(sk.offsets[Index(Joint::kLMetatarsophalangeal)]);
+  toe = sk.site_offsets[Index(Site::kLToeTip)].z();
+  ankle_height = (sk.root_rest_position + RestOffsetFromRoot(sk, Index(Joint::kLTalocrural))).y();
+}
+
+Vec2 HeelOf(const FootGeometry& foot, const FootPose& pose) { return pose.ankle + RotatePitch(foot.heel, pose.pitch); }
+Vec2 BallOf(const FootGeometry& foot, const FootPose& pose) { return pose.ankle + RotatePitch(foot.ball, pose.pitch); }
+Vec2 ToeTipOf(const FootGeometry& foot, const FootPose& pose) {
+  return BallOf(foot, pose) + RotatePitch(Vec2(foot.toe, 0.0), pose.toe_pitch);
+}
+
+FootPose FootFlat(const FootGeometry& foot, double ankle_z) {
+  FootPose pose;
+  pose.ankle = Vec2(ankle_z, foot.ankle_height);
+  pose.contacts = kHeelDown | kToeDown;
+  return pose;
+}
+
+FootPose FootOnHeel(const FootGeometry& foot, double ankle_z, double pitch) {
+  const Vec2 heel = Vec2(ankle_z, foot.ankle_height) + foot.heel;
+  FootPose pose;
+  pose.pitch = pitch;
+  pose.toe_pitch = pitch;
+  pose.ankle = heel - RotatePitch(foot.heel, pitch);
+  pose.contacts = pitch < 0.0 ? kHeelDown : kHeelDown | kToeDown;
+  return pose;
+}
+
+FootPose FootOnBall(const FootGeometry& foot, double ankle_z, double pitch) {
+  const Vec2 ball = Vec2(ankle_z, foot.ankle_height) + foot.ball;
+  FootPose pose;
+  pose.pitch = pitch;
+  pose.toe_pitch = 0.0;
+  pose.ankle = ball - RotatePitch(foot.ball, pitch);
+  pose.contacts = pitch > 0.0 ? kToeDown : kHeelDown | kToeDown;
+  return pose;
+}
+
+bool IntersectCircles(const Vec2& c1, double r1, const Vec2& c2, double r2, bool left, Vec2* point) {
+  const Vec2 d = c2 - c1;
+  const double dist = d.norm();
+  if (dist < 1e-12) {
+    *point = c1 + Vec2(0.0, r1);
+    return false;
+  }
+  const Vec2 u = d / dist;
+  const double a = (r1 * r1 - r2 * r2 + dist * dist) / (2.0 * dist);
+  const double h2 = r1 * r1 - a * a;
+  if (h2 < 0.0) {
+    *point = c1 + std::clamp(a, -r1, r1) * u;
+    return false;
+  }
+  const Vec2 normal(-u.y(), u.x());
+  *point = c1 + a * u + (left ? 1.0 : -1.0) * std::sqrt(h2) * normal;
+  return true;
+}
+
+LegPitches SolveLeg(const SagittalRig& rig, const Vec2& hip, const FootPose& foot, double pelvis_pitch) {
+  return LegFrom(SolveTwoLink(hip, foot.ankle, rig.thigh, rig.shank, true), foot, pelvis_pitch);
+}
+
+LegPitches LegFrom(const TwoLinkSolution& ik, const FootPose& foot, double pelvis_pitch) {
+  LegPitches leg;
+  leg.thigh = ik.upper_pitch;
+  leg.shank = ik.lower_pitch;
+  leg.reached = ik.reached;
+  leg.hip = ik.upper_pitch - pelvis_pitch;
+  leg.knee = ik.lower_pitch - ik.upper_pitch;
+  leg.ankle = foot.pitch - ik.lower_pitch;
+  leg.toe = foot.toe_pitch - foot.pitch;
+  return leg;
+}
+
+FootPose PlantOnPrint(const SagittalRig& rig, const FootGeometry& foot, double ankle_z, const Vec2& hip,
+                      double max_dorsiflexion, TwoLinkSolution* leg) {
+  const FootPose flat = FootFlat(foot, ankle_z);
+  const Vec2 ball = flat.ankle + foot.ball;
+  *leg = SolveTwoLink(hip, flat.ankle, rig.thigh, rig.shank, true);
+  if (leg->reached && leg->lower_pitch <= max_dorsiflexion) return flat;
+  // heel off, the ankle held at the limit: ball, ankle and knee turn as one piece about the
+  // ball; the knee lies on the circle of the thigh's length about the hip
+  const Vec2 knee_rest = -foot.ball + rig.shank * Vec2(std::sin(max_dorsiflexion), std::cos(max_dorsiflexion));
+  Vec2 knee;
+  if (IntersectCircles(ball, knee_rest.norm(), hip, rig.thigh, false, &knee)) {
+    const double pitch = PitchAngleOf(knee - ball) - PitchAngleOf(knee_rest);
+    if (pitch < 0.0) return flat;
+    const FootPose rolled = FootOnBall(foot, ankle_z, pitch);
+    leg->middle = knee;
+    leg->upper_pitch = PitchOfDownLink(knee - hip);
+    leg->lower_pitch = PitchOfDownLink(rolled.ankle - knee);
+    leg->reached = true;
+    return rolled;
+  }
+  // the hip is farther than that piece reaches: the knee on the line from the ball to the hip,
+  // the ankle's dorsiflexion giving way until the leg is straight (continuous with the above,
+  // which ends with the knee on that line)
+  const Vec2 d = hip - ball;
+  const double dist = d.norm();
+  const double r = std::min(dist - rig.thigh, foot.ball.norm() + rig.shank);
+  knee = ball + r * d / dist;
+  Vec2 ankle;
+  IntersectCircles(ball, foot.ball.norm(), knee, rig.shank, true, &ankle);
+  const double pitch = std::max(0.0, PitchAngleOf(ankle - ball) - PitchAngleOf(-foot.ball));
+  const FootPose rolled = FootOnBall(foot, ankle_z, pitch);
+  *leg = SolveTwoLink(hip, rolled.ankle, rig.thigh, rig.shank, true);
+  return rolled;
+}
+
+std::uint32_t SiteContacts(int side, const FootPose& foot) {
+  const Site heel = side == 0 ? Site::kLHeel : Site::kRHeel;
+  const Site toe = side == 0 ? Site::kLToeTip : Site::kRToeTip;
+  std::uint32_t bits = 0;
+  if (foot.contacts & kHeelDown) bits |= ContactBit(heel);
+  if (foot.contacts & kToeDown) bits |= ContactBit(toe);
+  return bits;
+}
+
+}  // namespace imhap::detail

@@ -1,0 +1,549 @@
+#include "imhap/motion/walk.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "gait.h"
+#include "imhap/core/curves.h"
+#include "imhap/core/format.h"
+
+namespace imhap {
+namespace {
+
+using detail::FootGeometry;
+using detail::FootPose;
+using detail::SagittalRig;
+
+constexpr std::string_view kFeet[] = {"left", "right"};
+
+constexpr ParamSpec kSpecs[] = {
+    {"steps", ParamKind::kInteger, "", 4, 1, 200, "steps forward (heel strikes); a closing step then brings the feet together"},
+    {"step_length", ParamKind::kNumber, "m", 0.65, 0.05, 1.5, "heel print to the other foot's heel print (the base of the K2 triangle)"},
+    {"step_height", ParamKind::kNumber, "m", 0.08, 0.0, 0.5, "swing heel above its standing height at K1"},
+    {"forward_angle", ParamKind::kNumber, "deg", 8.0, 0.0, 45.0, "stance leg ahead of the vertical at K1 (heel-to-hip line)"},
+    {"backward_angle", ParamKind::kNumber, "deg", 12.0, 0.0, 45.0, "front leg behind the vertical at K3 (heel-to-hip line)"},
+    {"cadence", ParamKind::kNumber, "steps/min", 110.0, 20.0, 200.0, "steps per minute"},
+    {"double_support", ParamKind::kNumber, "", 0.2, 0.05, 0.6, "fraction of each step's time with both feet down (P3)"},
+    {"lead", ParamKind::kChoice, "", 0.0, 0.0, 1.0, "the foot that steps first", kFeet},
+    {"arm_swing", ParamKind::kNumber, "deg", 0.0, 0.0, 45.0, "counter-swing of the arms, amplitude at the shoulder (0 = hanging, the paper)"},
+    {"pelvic_rotation", ParamKind::kNumber, "deg", 0.0, 0.0, 15.0, "pelvis yaw toward the swing leg, amplitude (0 = the paper)"},
+    {"pelvic_list", ParamKind::kNumber, "deg", 0.0, 0.0, 10.0, "pelvis roll, the swing side dropping, amplitude (0 = the paper)"},
+    {"lateral_sway", ParamKind::kNumber, "m", 0.0, 0.0, 0.08, "pelvis sideways toward the stance foot, amplitude (0 = the paper)"},
+};
+
+// Winter's peak stance dorsiflexion: past it the heel rises
+constexpr double kHeelOffDorsiflexion = DegreesToRadians(10.0);
+
+Error Infeasible(std::string message) { return MakeError(ErrorCode::kInfeasible, "walk: " + std::move(message)); }
+
+// how a phase moves the hip along its stance circle
+enum class Timing { kConstant, kEaseIn, kEaseOut, kStill };
+
+// the swing foot's path: its heel on a straight line, its pitch
+struct Swing {
+  Vec2 heel0 = Vec2::Zero(), heel1 = Vec2::Zero();
+  double pitch0 = 0.0, pitch1 = 0.0;
+  Easing heel_easing = Easing::kLinear;
+  // how much of the easing is applied, 1 = all of it: the hip moves on its arc meanwhile, and a
+  // foot that slows down too much near heel strike (or starts too slowly at toe off) would fall
+  // out of the leg's reach, so the generator lowers this until the leg reaches at every frame
+  double ease_weight = 1.0;
+  bool lift_off = false;    // pitch falls from pitch0 fast (toes leave the floor first)
+  bool touch_down = false;  // the last frame is in contact
+  std::uint32_t start_contacts = 0, end_contacts = 0;
+};
+
+struct Phase {
+  std::string name;
+  int frames = 1;
+  int stance = 0;             // side whose heel print centres the hip's circle
+  double stance_ankle = 0.0;  // its footprint (ankle z)
+  double angle0 = 0.0, angle1 = 0.0;
+  Timing timing = Timing::kConstant;
+  int other_mode = 0;         // 0 swing, 1 planted on a print (double support)
+  double other_ankle = 0.0;   // its footprint when planted
+  Swing swing;
+  std::string end_keyframe;
+};
+
+struct Gait {
+  const SagittalRig* rig;
+  const FootGeometry* foot;
+  double leg = 0.0;       // L
+  double standing = 0.0;  // heel-to-hip angle when standing
+  Vec2 heel_offset_hip = Vec2::Zero();
+
+  Vec2 HeelPrint(double ankle_z) const { return Vec2(ankle_z, foot->ankle_height) + foot->heel; }
+  Vec2 HipOn(double ankle_z, double angle) const {
+    double s, c;
+    SinCos(angle, &s, &c);
+    return HeelPrint(ankle_z) + leg * Vec2(s, c);
+  }
+  // the stance foot on its print under a hip at `angle` on its circle
+  FootPose Stance(double ankle_z, double angle, const Vec2& hip, TwoLinkSolution* leg) const {
+    if (angle < standing) {
+      // the straight leg and the foot turn as one about the heel
+      const double pitch = angle - standing;
+      leg->upper_pitch = leg->lower_pitch = pitch;
+      leg->reached = true;
+      return detail::FootOnHeel(*foot, ankle_z, pitch);
+    }
+    return detail::PlantOnPrint(*rig, *foot, ankle_z, hip, kHeelOffDorsiflexion, leg);
+  }
+};
+
+FootPose SwingFoot(const FootGeometry& foot, const Swing& s, double u) {
+  FootPose pose;
+  const double e = u + s.ease_weight * (Ease(s.heel_easing, u) - u);
+  const Vec2 heel = s.heel0 + e * (s.heel1 - s.heel0);
+  if (s.lift_off) {
+    // the foot levels off quickly and the toes stay level, so they leave the floor at once
+    const double w = (1.0 - u) * (1.0 - u);
+    pose.pitch = s.pitch1 + (s.pitch0 - s.pitch1) * w;
+    pose.toe_pitch = s.pitch1 * (1.0 - w);
+  } else {
+    pose.pitch = s.pitch0 + (s.pitch1 - s.pitch0) * e;
+    pose.toe_pitch = pose.pitch;
+  }
+  pose.ankle = heel - detail::RotatePitch(foot.heel, pose.pitch);
+  pose.contacts = u <= 0.0 ? s.start_contacts : (u >= 1.0 && s.touch_down) ? s.end_contacts : 0u;
+  return pose;
+}
+
+// a swinging foot hangs from its shank: where its planned pitch would bend the ankle up beyond
+// kSwingDorsiflexion the foot tips down about its heel (which stays on its line) to that angle;
+// where that would put the toes within kToeClearance of the floor the ankle bends up further, up
+// to kSwingDorsiflexionMax
+constexpr double kSwingDorsiflexion = DegreesToRadians(15.0);
+constexpr double kSwingDorsiflexionMax = DegreesToRadians(19.5);
+constexpr double kToeClearance = 0.005;
+void KeepSwingAnkle(const SagittalRig& rig, const FootGeometry& foot, const Vec2& hip, FootPose* pose,
+                    TwoLinkSolution* ik) {
+  const FootPose planned = *pose;
+  const Vec2 heel = detail::HeelOf(foot, planned);
+  for (double limit = kSwingDorsiflexion;; limit += DegreesToRadians(0.5)) {
+    *pose = planned;
+    for (int iteration = 0;; ++iteration) {
+      *ik = SolveTwoLink(hip, pose->ankle, rig.thigh, rig.shank, true);
+      if (iteration == 3 || ik->lower_pitch - pose->pitch <= limit + 1e-12) break;
+      const double pitch = ik->lower_pitch - limit;
+      pose->toe_pitch += pitch - pose->pitch;
+      pose->pitch = pitch;
+      pose->ankle = heel - detail::RotatePitch(foot.heel, pitch);
+    }
+    if (pose->pitch == planned.pitch || limit >= kSwingDorsiflexionMax - 1e-12 ||
+        detail::ToeTipOf(foot, *pose).y() >= kToeClearance) {
+      return;
+    }
+  }
+}
+
+double Progress(Timing timing, double u) {
+  switch (timing) {
+    case Timing::kConstant:
+      return u;
+    case Timing::kEaseIn:
+      return u * u;
+    case Timing::kEaseOut:
+      return 1.0 - (1.0 - u) * (1.0 - u);
+    case Timing::kStill:
+      return 0.0;
+  }
+  return u;
+}
+
+}  // namespace
+
+std::span<const ParamSpec> WalkParams::Specs() { return kSpecs; }
+
+WalkParams WalkParams::FromValues(std::span<const double> v) {
+  WalkParams p;
+  p.steps = int(v[0]);
+  p.step_length = v[1];
+  p.step_height = v[2];
+  p.forward_angle = v[3];
+  p.backward_angle = v[4];
+  p.cadence = v[5];
+  p.double_support = v[6];
+  p.lead = int(v[7]);
+  p.arm_swing = v[8];
+  p.pelvic_rotation = v[9];
+  p.pelvic_list = v[10];
+  p.lateral_sway = v[11];
+  return p;
+}
+
+std::vector<double> WalkParams::ToValues() const {
+  return {double(steps), step_length, step_height, forward_angle, backward_angle, cadence, double_support,
+          double(lead), arm_swing, pelvic_rotation, pelvic_list, lateral_sway};
+}
+
+double WalkLegLength(const Skeleton& skeleton) {
+  const SagittalRig rig(skeleton);
+  const FootGeometry foot(skeleton);
+  const Vec2 hip(rig.root_to_hip.x(), rig.hip_standing_height);
+  return (hip - (rig.ankle_rest + foot.heel)).norm();
+}
+
+double WalkStandingAngle(const Skeleton& skeleton) {
+  const SagittalRig rig(skeleton);
+  const FootGeometry foot(skeleton);
+  const Vec2 hip(rig.root_to_hip.x(), rig.hip_standing_height);
+  return detail::PitchAngleOf(hip - (rig.ankle_rest + foot.heel));
+}
+
+namespace {
+
+Expected<Clip> Generate(const Skeleton& skeleton, const WalkParams& p, const GenerateOptions& options);
+
+// the step lengths that work with the other parameters as given, for messages: scanned in 1 cm
+// steps (one step each), so that a range with gaps is reported as such
+std::string StepLengthRange(const Skeleton& skeleton, WalkParams p, const GenerateOptions& options) {
+  p.steps = 1;
+  const double top = 2.0 * WalkLegLength(skeleton) * std::sin(DegreesToRadians(60.0));
+  double lo = -1.0, hi = -1.0;
+  bool gaps = false;
+  for (double s = 0.05; s < top; s += 0.01) {
+    p.step_length = s;
+    if (!Generate(skeleton, p, options)) continue;
+    if (lo < 0.0) lo = s;
+    gaps |= hi >= 0.0 && s - hi > 0.0101;
+    hi = s;
+  }
+  if (lo < 0.0) return "no step_length works for this body with the other parameters as given";
+  return std::string("for this body step_length ") + (gaps ? "works at some lengths between [" : "works within [") +
+         FormatFixed(lo, 2) + ", " + FormatFixed(hi, 2) + "] m with the other parameters as given";
+}
+
+}  // namespace
+
+Expected<Clip> GenerateWalk(const Skeleton& skeleton, const WalkParams& p, const GenerateOptions& options) {
+  auto clip = Generate(skeleton, p, options);
+  if (!clip && clip.error().code == ErrorCode::kInfeasible && clip.error().message.find("the legs differ") == std::string::npos) {
+    Error e = clip.error();
+    e.message += "; " + StepLengthRange(skeleton, p, options);
+    return e;
+  }
+  return clip;
+}
+
+namespace {
+
+Expected<Clip> Generate(const Skeleton& skeleton, const WalkParams& p, const GenerateOptions& options) {
+  const std::vector<double> values = p.ToValues();
+  if (Status ranges = CheckRanges("walk", kSpecs, values); !ranges) return ranges.error();
+  if (Status limbs = detail::CheckSymmetricLimbs(skeleton, "walk"); !limbs) return limbs.error();
+  const SagittalRig rig(skeleton);
+  const FootGeometry foot(skeleton);
+  Gait g{&rig, &foot};
+  g.leg = WalkLegLength(skeleton);
+  g.standing = WalkStandingAngle(skeleton);
+
+  const double S = p.step_length;
+  const double L = g.leg;
+  if (S >= 2.0 * L * std::sin(DegreesToRadians(60.0))) {
+    return Infeasible("step_length = " + FormatNumber(S) + " m is too long for legs of L = " + FormatFixed(L, 3) +
+                      " m (hip to heel): the legs would open beyond 120 deg");
+  }
+  const double half = std::asin(S / (2.0 * L));  // half the angle between the legs at K2
+  const double fwd = DegreesToRadians(p.forward_angle), bwd = DegreesToRadians(p.backward_angle);
+  const double margin = DegreesToRadians(0.1);
+  auto half_range = [&](double angle) {
+    return "step_length above " + FormatFixed(2.0 * L * std::sin(angle + margin), 3) + " m";
+  };
+  if (fwd < g.standing + margin) {
+    return Infeasible("forward_angle = " + FormatNumber(p.forward_angle) + " deg must be above the standing angle of " +
+                      FormatFixed(RadiansToDegrees(g.standing + margin), 1) +
+                      " deg (the heel-to-hip line leans forward already when standing: the heel is behind the ankle)");
+  }
+  if (fwd > half - margin) {
+    return Infeasible("forward_angle = " + FormatNumber(p.forward_angle) + " deg must be below half the angle between the legs at K2, " +
+                      FormatFixed(RadiansToDegrees(half - margin), 1) + " deg for step_length " + FormatNumber(S) +
+                      " m; use a smaller forward_angle or a " + half_range(fwd));
+  }
+  if (bwd > half - margin) {
+    return Infeasible("backward_angle = " + FormatNumber(p.backward_angle) + " deg must be below half the angle between the legs at K2, " +
+                      FormatFixed(RadiansToDegrees(half - margin), 1) + " deg for step_length " + FormatNumber(S) +
+                      " m; use a smaller backward_angle or a " + half_range(bwd));
+  }
+
+  // timing: the hip turns at one speed through single support (-bwd .. half), and at its own
+  // speed through double support (half .. bwd behind the front heel)
+  const double step_time = 60.0 / p.cadence;
+  const double single = (1.0 - p.double_support) * step_time;
+  const double omega = (bwd + half) / single;
+  const double fps = options.fps;
+  auto frames = [&](double seconds) { return FrameIntervals(seconds, fps); };
+
+  const int lead = p.lead, trail = 1 - lead;
+  const double z0 = rig.ankle_rest.x();
+  auto print = [&](int k) { return z0 + k * S; };  // footprint of step k (0: the start)
+  auto side_of = [&](int k) { return k % 2 == 1 ? lead : trail; };  // foot of step k >= 1
+  const double heel_y = foot.ankle_height + foot.heel.y();
+  const double strike_pitch = -half - g.standing;
+
+  std::vector<Phase> phases;
+  std::vector<std::string> record_notes;
+  // the toe-off pose of the rear foot, known once the K3 hip is
+  auto toe_off = [&](double rear_ankle, double front_ankle) {
+    const Vec2 hip = g.HipOn(front_ankle, -bwd);
+    TwoLinkSolution leg;
+    return detail::PlantOnPrint(rig, foot, rear_ankle, hip, kHeelOffDorsiflexion, &leg);
+  };
+  for (int k = 1; k <= p.steps; ++k) {
+    const int swing = side_of(k), stance = 1 - swing;
+    const double stance_ankle = print(k - 1);
+    Swing to_k1;
+    // K1: the swing foot is the front one, flat, its heel step_height up, the shank vertical
+    // under a knee bent just enough for that height
+    const Vec2 hip_k1 = g.HipOn(stance_ankle, fwd);
+    const double lift = std::clamp(1.0 - (rig.ankle_rest.y() + p.step_height - (hip_k1.y() - rig.thigh - rig.shank)) / rig.thigh, -1.0, 1.0);
+    const double ahead = rig.thigh * std::sqrt(1.0 - lift * lift);
+    to_k1.heel1 = Vec2(hip_k1.x() + ahead + foot.heel.x(), heel_y + p.step_height);
+    to_k1.heel_easing = Easing::kEaseIn;
+    Phase p1;
+    p1.stance = stance;
+    p1.stance_ankle = stance_ankle;
+    p1.angle1 = fwd;
+    if (k == 1) {
+      // start: the lead foot lifts straight up from beside the other, the hip easing in
+      p1.name = "start";
+      p1.angle0 = g.standing;
+      p1.timing = Timing::kEaseIn;
+      p1.frames = frames(std::max(2.0 * (fwd - g.standing) / omega, 0.3 * step_time));
+      to_k1.heel0 = g.HeelPrint(print(0));
+      to_k1.start_contacts = detail::kHeelDown | detail::kToeDown;
+    } else {
+      p1.name = "P1 K3-K1";
+      p1.angle0 = -bwd;
+      p1.frames = frames((fwd + bwd) / omega);
+      const FootPose off = toe_off(print(k - 2), stance_ankle);
+      to_k1.heel0 = detail::HeelOf(foot, off);
+      to_k1.pitch0 = off.pitch;
+      to_k1.lift_off = true;
+    }
+    p1.swing = to_k1;
+    p1.end_keyframe = "K1";
+    phases.push_back(p1);
+
+    Phase p2;
+    p2.name = "P2 K1-K2";
+    p2.stance = stance;
+    p2.stance_ankle = stance_ankle;
+    p2.angle0 = fwd;
+    p2.angle1 = half;
+    p2.frames = frames((half - fwd) / omega);
+    p2.swing.heel0 = to_k1.heel1;
+    p2.swing.heel1 = g.HeelPrint(print(k));
+    p2.swing.pitch1 = strike_pitch;
+    p2.swing.heel_easing = Easing::kEaseOut;
+    p2.swing.touch_down = true;
+    p2.swing.end_contacts = detail::kHeelDown;
+    p2.end_keyframe = "K2";
+    phases.push_back(p2);
+
+    Phase p3;
+    p3.name = "P3 K2-K3";
+    p3.stance = swing;
+    p3.stance_ankle = print(k);
+    p3.angle0 = -half;
+    p3.angle1 = -bwd;
+    p3.frames = frames(p.double_support * step_time);
+    p3.other_mode = 1;
+    p3.other_ankle = stance_ankle;
+    p3.end_keyframe = "K3";
+    phases.push_back(p3);
+  }
+  {
+    // closing step: the trailing foot swings up beside the last one and sets down, the hip
+    // easing out to standing over the last footprint
+    const int n = p.steps;
+    const double last = print(n);
+    const FootPose off = toe_off(print(n - 1), last);
+    Phase stop;
+    stop.name = "stop";
+    stop.stance = side_of(n);
+    stop.stance_ankle = last;
+    stop.angle0 = -bwd;
+    stop.angle1 = g.standing;
+    stop.timing = Timing::kEaseOut;
+    stop.frames = frames(2.0 * (g.standing + bwd) / omega);
+    stop.swing.heel0 = detail::HeelOf(foot, off);
+    stop.swing.pitch0 = off.pitch;
+    stop.swing.lift_off = true;
+    stop.swing.heel1 = Vec2(g.HeelPrint(last).x(), heel_y + p.step_height);
+    // the hip slows down here, so the foot keeps pace with it from the start (linear, not easing in)
+    stop.swing.heel_easing = Easing::kLinear;
+    stop.end_keyframe = "K1";
+    phases.push_back(stop);
+    Phase close;
+    close.name = "close";
+    close.stance = side_of(n);
+    close.stance_ankle = last;
+    close.angle0 = close.angle1 = g.standing;
+    close.timing = Timing::kStill;
+    close.frames = frames(0.3 * step_time);
+    close.swing.heel0 = stop.swing.heel1;
+    close.swing.heel1 = g.HeelPrint(last);
+    close.swing.heel_easing = Easing::kEaseOut;
+    close.swing.touch_down = true;
+    close.swing.end_contacts = detail::kHeelDown | detail::kToeDown;
+    close.end_keyframe = "stand";
+    phases.push_back(close);
+  }
+
+  // the easing each kind of swing can keep (the same for every step of that kind)
+  {
+    const double reach = rig.thigh + rig.shank + 1e-9;
+    std::vector<std::pair<std::string, double>> found;
+    for (Phase& ph : phases) {
+      if (ph.other_mode != 0) continue;
+      auto known = std::find_if(found.begin(), found.end(), [&](const auto& f) { return f.first == ph.name; });
+      if (known != found.end()) {
+        ph.swing.ease_weight = known->second;
+        continue;
+      }
+      double weight = 1.0;
+      for (; weight > -0.05; weight -= 0.1) {
+        ph.swing.ease_weight = std::max(0.0, weight);
+        bool ok = true;
+        for (int i = 1; i < ph.frames && ok; ++i) {
+          const double u = double(i) / ph.frames;
+          const Vec2 hip = g.HipOn(ph.stance_ankle, ph.angle0 + (ph.angle1 - ph.angle0) * Progress(ph.timing, u));
+          ok = (hip - SwingFoot(foot, ph.swing, u).ankle).norm() <= reach;
+        }
+        if (ok) break;
+      }
+      ph.swing.ease_weight = std::max(0.0, weight);
+      found.emplace_back(ph.name, ph.swing.ease_weight);
+      if (ph.swing.ease_weight < 1.0) {
+        record_notes.push_back(ph.name + ": the swing heel keeps " + FormatFixed(100.0 * ph.swing.ease_weight, 0) +
+                               " % of its easing, so that the leg reaches it while the hip moves on");
+      }
+    }
+  }
+
+  // frames
+  Clip clip;
+  clip.fps = fps;
+  clip.skeleton = skeleton;
+  int total = 0;
+  for (const Phase& ph : phases) total += ph.frames;
+  clip.frames.reserve(total + 1);
+  MotionRecord record;
+  record.motion = "walk";
+  record.parameters = RecordParameters(kSpecs, values);
+  for (const Phase& ph : phases) {
+    if (std::find(record.phases.begin(), record.phases.end(), ph.name) == record.phases.end()) record.phases.push_back(ph.name);
+  }
+  record.first_frame = 0;
+  record.last_frame = total;
+  record.end_position = Vec3(0.0, 0.0, p.steps * S);
+  record.next_lead = std::string(kFeet[side_of(p.steps)]);
+  record.notes.push_back("legs of L = " + FormatFixed(L, 4) + " m (hip joint centre to heel); at K2 the legs are " +
+                         FormatFixed(RadiansToDegrees(2.0 * half), 3) + " deg apart");
+  record.notes.insert(record.notes.end(), record_notes.begin(), record_notes.end());
+  clip.keyframes.push_back({0, "stand", 0});
+
+  // the arms swing against the legs: by arm_swing each way when the legs are furthest apart (K2),
+  // in proportion to the angle between the hip-to-ankle lines
+  double arm_gain = 0.0;
+  {
+    const Vec2 hip = g.HipOn(print(0), half);
+    TwoLinkSolution unused;
+    const FootPose rear = detail::PlantOnPrint(rig, foot, print(0), hip, kHeelOffDorsiflexion, &unused);
+    const FootPose front = detail::FootOnHeel(foot, print(1), strike_pitch);
+    const double apart = PitchOfDownLink(rear.ankle - hip) - PitchOfDownLink(front.ankle - hip);
+    arm_gain = DegreesToRadians(p.arm_swing) / apart;
+  }
+  SagittalPose sagittal;
+  FootPose feet[2];
+  std::string failure;
+  double time = 0.0;
+  int frame_index = 0;
+  for (std::size_t pi = 0; pi < phases.size(); ++pi) {
+    const Phase& ph = phases[pi];
+    const int phase_id = int(std::find(record.phases.begin(), record.phases.end(), ph.name) - record.phases.begin());
+    const int swing_side = 1 - ph.stance;
+    for (int i = pi == 0 ? 0 : 1; i <= ph.frames; ++i) {
+      const double u = double(i) / ph.frames;
+      const double angle = ph.angle0 + (ph.angle1 - ph.angle0) * Progress(ph.timing, u);
+      const Vec2 hip = g.HipOn(ph.stance_ankle, angle);
+      TwoLinkSolution legs[2];
+      feet[ph.stance] = g.Stance(ph.stance_ankle, angle, hip, &legs[ph.stance]);
+      if (ph.other_mode == 1) {
+        feet[swing_side] = detail::PlantOnPrint(rig, foot, ph.other_ankle, hip, kHeelOffDorsiflexion, &legs[swing_side]);
+      } else {
+        feet[swing_side] = SwingFoot(foot, ph.swing, u);
+        KeepSwingAnkle(rig, foot, hip, &feet[swing_side], &legs[swing_side]);
+      }
+      // the sagittal pose: upright trunk, legs to the feet, arms counter-swinging
+      const Vec2 root = hip - rig.root_to_hip;
+      sagittal.root_forward = root.x();
+      sagittal.root_height = root.y();
+      sagittal.pitch.fill(0.0);
+      std::uint32_t contacts = 0;
+      double leg_line[2] = {0.0, 0.0};
+      for (int side = 0; side < 2; ++side) {
+        const detail::LegPitches leg = detail::LegFrom(legs[side], feet[side], 0.0);
+        if (!leg.reached && failure.empty() && (hip - feet[side].ankle).norm() > rig.thigh + rig.shank + 1e-6) {
+          failure = "the " + std::string(kFeet[side]) + " leg cannot reach its foot in " + ph.name + " (step_height " +
+                    FormatNumber(p.step_height) + " m, step_length " + FormatNumber(S) + " m)";
+        }
+        const int h = Index(side == 0 ? Joint::kLHip : Joint::kRHip);
+        sagittal.pitch[h] = leg.hip;
+        sagittal.pitch[h + 1] = leg.knee;
+        sagittal.pitch[h + 2] = leg.ankle;
+        sagittal.pitch[h + 3] = leg.toe;
+        leg_line[side] = PitchOfDownLink(feet[side].ankle - hip);
+        contacts |= detail::SiteContacts(side, feet[side]);
+        if (failure.empty() && detail::ToeTipOf(foot, feet[side]).y() < -1e-6) {
+          failure = "the " + std::string(kFeet[side]) + " toes go below the floor in " + ph.name +
+                    "; raise step_height (now " + FormatNumber(p.step_height) + " m)";
+        }
+      }
+      for (int side = 0; side < 2; ++side) {
+        const int s = Index(side == 0 ? Joint::kLShoulder : Joint::kRShoulder);
+        // the arm swings against its own side's leg (a leg forward has the smaller pitch)
+        const double arm = arm_gain * (leg_line[1 - side] - leg_line[side]);
+        sagittal.pitch[s] = arm;
+        sagittal.pitch[s + 1] = std::min(0.0, 0.5 * arm);  // the elbow bends as the arm comes forward
+      }
+      ClipFrame& frame = clip.frames.emplace_back();
+      frame.com = SagittalForwardKinematics(skeleton, sagittal, 0.0, 0.0, &frame.pose, &frame.model);
+      frame.time = time + u * ph.frames / fps;
+      frame.contacts = contacts;
+      frame.phase = phase_id;
+      frame.motion = 0;
+    }
+    frame_index += ph.frames;
+    time += ph.frames / fps;
+    clip.keyframes.push_back({frame_index, ph.end_keyframe, 0});
+  }
+  if (!failure.empty()) return Infeasible(failure);
+  // range of motion: every kind of phase appears in the first step, the second and the closing
+  // one; later steps repeat them shifted
+  int checked = 0;
+  for (std::size_t i = 0; i < std::min<std::size_t>(5, phases.size()); ++i) checked += phases[i].frames;
+  auto rom_check = [&](int from, int to) -> Status {
+    for (int i = from; i <= to; ++i) {
+      if (auto violation = detail::RomViolationOf(clip.frames[i].pose)) {
+        return Infeasible("frame " + std::to_string(i) + " (" + record.phases[clip.frames[i].phase] + ") needs " + *violation +
+                          " with step_length " + FormatNumber(S) + " m, step_height " + FormatNumber(p.step_height) +
+                          " m, forward_angle " + FormatNumber(p.forward_angle) + " deg, backward_angle " +
+                          FormatNumber(p.backward_angle) + " deg");
+      }
+    }
+    return Status::Ok();
+  };
+  if (Status rom = rom_check(0, std::min(checked, total)); !rom) return rom.error();
+  const int tail = phases[phases.size() - 1].frames + phases[phases.size() - 2].frames + phases[phases.size() - 3].frames;
+  if (Status rom = rom_check(std::max(0, total - tail), total); !rom) return rom.error();
+  clip.motions.push_back(std::move(record));
+  return clip;
+}
+
+}  // namespace
+
+}  // namespace imhap
