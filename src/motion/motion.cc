@@ -4,6 +4,7 @@
 #include <string>
 
 #include "imhap/core/format.h"
+#include "imhap/motion/crouch_walk.h"
 #include "imhap/motion/squat.h"
 #include "imhap/motion/stand_up.h"
 #include "imhap/motion/walk.h"
@@ -22,6 +23,9 @@ Expected<Clip> Squat(const Skeleton& s, std::span<const double> v, const Generat
 }
 Expected<Clip> Walk(const Skeleton& s, std::span<const double> v, const GenerateOptions& o) {
   return GenerateWalk(s, WalkParams::FromValues(v), o);
+}
+Expected<Clip> CrouchWalk(const Skeleton& s, std::span<const double> v, const GenerateOptions& o) {
+  return GenerateCrouchWalk(s, CrouchWalkParams::FromValues(v), o);
 }
 Expected<Clip> Rise(const Skeleton& s, std::span<const double> v, const GenerateOptions& o) {
   return GenerateRise(s, SquatParams::FromValues(v), o);
@@ -49,6 +53,10 @@ const MotionInfo kMotions[] = {
      "per step K1 swing heel at step_height, stance leg at forward_angle; K2 heel strike, the legs an "
      "isosceles triangle on the heel prints with base step_length; K3 toe off, front leg at backward_angle",
      WalkParams::Specs(), &Walk, Posture::kStanding, Posture::kStanding, {}},
+    {"crouch-walk", "walk crouched at a squat's depth, from the squat to the squat (paper 4.4)",
+     "one keyframe per step: the feet step_length apart, the hips at hip_height over their midpoint "
+     "(the squat's offset); hips and swinging foot on cubic Bezier curves",
+     CrouchWalkParams::Specs(), &CrouchWalk, Posture::kSquatting, Posture::kSquatting, kSquatState},
 };
 
 }  // namespace

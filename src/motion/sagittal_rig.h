@@ -127,3 +127,12 @@ double SolveIncreasing(F&& f, double lo, double hi, double target) {
 }
 
 }  // namespace imhap::detail
+
+namespace imhap {
+struct SquatParams;
+namespace detail {
+// The bottom of a squat (the squat's last pose, which rise starts from), or the squat's error
+// for those parameters with the working hip_height range. Defined in squat.cc.
+Expected<SymmetricPose> SquatBottom(const SagittalRig& rig, const SquatParams& params);
+}  // namespace detail
+}  // namespace imhap

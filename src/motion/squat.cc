@@ -231,6 +231,18 @@ std::vector<double> SquatParams::ToValues() const {
 
 namespace {
 
+// the pose at progress u (0 standing, 1 at the bottom) with a trunk lean
+SymmetricPose PoseAt(const SagittalRig& rig, const Solution& solution, double u, double lean) {
+  SquatKey k;
+  k.thigh = u * solution.bottom.thigh;
+  k.shank = u * solution.bottom.shank;
+  k.lean = lean;
+  SymmetricPose s = PoseOf(rig, k, 0.0);
+  const double elevation = std::max(u * solution.arm_elevation, MinArmElevation(rig, s));
+  s.shoulder = ShoulderFor(elevation, lean);
+  return s;
+}
+
 // squat, or its frames stored in reverse order (rise) without a second pass over the frames
 Expected<Clip> Generate(const Skeleton& skeleton, const SquatParams& params, const GenerateOptions& options,
                         bool reverse) {
@@ -270,16 +282,7 @@ Expected<Clip> Generate(const Skeleton& skeleton, const SquatParams& params, con
   // the bottom, and the trunk lean that puts the CoM there is solved at kLeanSamples + 1 points
   // and interpolated between them (Catmull-Rom), so that every joint moves smoothly
   constexpr int kLeanSamples = 8;
-  auto pose_at = [&](double u, double lean) {
-    SquatKey k;
-    k.thigh = u * solution.bottom.thigh;
-    k.shank = u * solution.bottom.shank;
-    k.lean = lean;
-    SymmetricPose s = PoseOf(rig, k, 0.0);
-    const double elevation = std::max(u * solution.arm_elevation, MinArmElevation(rig, s));
-    s.shoulder = ShoulderFor(elevation, lean);
-    return s;
-  };
+  auto pose_at = [&](double u, double lean) { return PoseAt(rig, solution, u, lean); };
   std::array<double, kLeanSamples + 1> leans{};
   for (int i = 1; i <= kLeanSamples; ++i) {
     const double u = double(i) / kLeanSamples;
@@ -320,6 +323,21 @@ Expected<Clip> Generate(const Skeleton& skeleton, const SquatParams& params, con
 }
 
 }  // namespace
+
+namespace detail {
+
+Expected<SymmetricPose> SquatBottom(const SagittalRig& rig, const SquatParams& params) {
+  auto solved = Solve(rig, params);
+  if (!solved) {
+    Error e = solved.error();
+    if (e.message.find("K2 at hip_height") == std::string::npos) e.message += "; " + HipHeightRange(rig, params);
+    return e;
+  }
+  // the squat's last frame: its lean interpolation ends on the bottom's lean
+  return PoseAt(rig, *solved, 1.0, std::max(0.0, solved->bottom.lean));
+}
+
+}  // namespace detail
 
 Expected<Clip> GenerateSquat(const Skeleton& skeleton, const SquatParams& params, const GenerateOptions& options) {
   return Generate(skeleton, params, options, false);
