@@ -61,6 +61,7 @@ void BM_Steps(benchmark::State& state, const char* motion) {
                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK_CAPTURE(BM_Steps, walk, "walk")->Arg(1)->Arg(4)->Arg(40)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Steps, crouch_walk, "crouch-walk")->Arg(1)->Arg(4)->Arg(40)->Unit(benchmark::kMicrosecond);
 
 // the demo: stand-up, squat, rise, sit-down as one sequence (four solves, 421 frames, joins)
 void BM_Sequence(benchmark::State& state) {
@@ -78,6 +79,27 @@ void BM_Sequence(benchmark::State& state) {
   state.counters["frames"] = double(frames);
 }
 BENCHMARK(BM_Sequence)->Unit(benchmark::kMicrosecond);
+
+// the README's main job: the paper's Fig. 15 (stand-up, walk 4 steps, squat, crouch-walk 4 steps,
+// rise), as `imhap demo` generates it
+void BM_Demo(benchmark::State& state) {
+  const Skeleton& skeleton = DefaultBody();
+  const std::vector<SequenceStep> steps = {{"stand-up", {{"chair_height", "0.45"}}, "bench"},
+                                           {"walk", {{"steps", "4"}, {"step_length", "0.65"}}, "bench"},
+                                           {"squat", {{"hip_height", "0.45"}}, "bench"},
+                                           {"crouch-walk", {{"steps", "4"}, {"step_length", "0.40"}}, "bench"},
+                                           {"rise", {}, "bench"}};
+  std::size_t frames = 0;
+  for (auto _ : state) {
+    auto clip = GenerateSequence(skeleton, steps, GenerateOptions{60.0});
+    if (!clip) state.SkipWithError(clip.error().message.c_str());
+    frames = clip->frames.size();
+    benchmark::DoNotOptimize(clip->frames.back().com);
+  }
+  state.SetItemsProcessed(int64_t(state.iterations() * frames));
+  state.counters["frames"] = double(frames);
+}
+BENCHMARK(BM_Demo)->Unit(benchmark::kMicrosecond);
 
 void BM_ForwardKinematics(benchmark::State& state) {
   const Skeleton& skeleton = DefaultBody();

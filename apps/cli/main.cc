@@ -232,7 +232,7 @@ int RunGenerate(const GenerateArgs& args) {
                               sequence && !args.body_given ? sequence->inline_body : std::nullopt);
   if (!skeleton) return Fail(skeleton.error().message);
   const auto start = std::chrono::steady_clock::now();
-  auto clip = sequence ? GenerateSequence(*skeleton, sequence->steps, options)
+  auto clip = sequence ? GenerateSequence(*skeleton, sequence->steps, options, sequence->options)
                        : GenerateMotion(args.motion, *skeleton, split->second, options);
   const double micros = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
   if (!clip) return Fail(clip.error().message);
@@ -290,38 +290,47 @@ int RunCheck(const std::string& file, const QualityThresholds& thresholds) {
 }
 
 // --- demo -----------------------------------------------------------------------------------
+// the paper's Fig. 15, as in examples/fig15.json (a test keeps the two the same)
+std::vector<SequenceStep> DemoSteps() {
+  return {{"stand-up", {{"chair_height", "0.45"}}, "demo: stand-up"},
+          {"walk", {{"steps", "4"}, {"step_length", "0.65"}}, "demo: walk"},
+          {"squat", {{"hip_height", "0.45"}}, "demo: squat"},
+          {"crouch-walk", {{"steps", "4"}, {"step_length", "0.40"}}, "demo: crouch-walk"},
+          {"rise", {}, "demo: rise"}};
+}
+
 int RunDemo(const std::string& folder, double fps, const BodyOptions& body) {
   auto skeleton = ResolveBody(body, {});
   if (!skeleton) return Fail(skeleton.error().message);
-  // the paper's low-posture motions chained on one spot: stand up from the chair, squat, rise,
-  // sit back down (walking and crouch walking join this sequence with the locomotion issue)
-  const std::vector<std::string> chain = {"stand-up", "squat", "rise", "sit-down"};
-  std::printf("imhap demo: body %s (%.2f m, %.1f kg), %g fps\n", skeleton->name.c_str(), skeleton->stature,
-              skeleton->total_mass, fps);
-  std::printf("%-10s %7s %9s %12s\n", "motion", "frames", "duration", "generation");
+  const std::vector<SequenceStep> steps = DemoSteps();
+  std::printf("imhap demo (the paper's Fig. 15): body %s (%.2f m, %.1f kg), %g fps\n", skeleton->name.c_str(),
+              skeleton->stature, skeleton->total_mass, fps);
   // generate everything first, so that a failure writes nothing
-  std::vector<Clip> clips;
-  for (const std::string& name : chain) {
-    const auto start = std::chrono::steady_clock::now();
-    auto clip = GenerateMotion(name, *skeleton, {}, GenerateOptions{fps});
-    const double micros = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
-    if (!clip) return Fail(clip.error().message);
-    std::printf("%-10s %7zu %7.3f s %9.0f us\n", name.c_str(), clip->frames.size(), clip->duration(), micros);
-    clips.push_back(std::move(*clip));
-  }
-  std::vector<SequenceStep> steps;
-  for (const std::string& name : chain) steps.push_back({name, {}, "demo"});
+  std::vector<double> micros_each;
+  SequenceOptions timed;
+  timed.part_microseconds = &micros_each;
+  auto parts = GenerateSequenceParts(*skeleton, steps, GenerateOptions{fps}, timed);
+  if (!parts) return Fail(parts.error().message);
   const auto start = std::chrono::steady_clock::now();
   auto chained = GenerateSequence(*skeleton, steps, GenerateOptions{fps});
   const double micros = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
   if (!chained) return Fail(chained.error().message);
   const Clip& demo = *chained;
+  std::printf("%-12s %7s %9s %14s %12s\n", "motion", "frames", "duration", "ends at (x, z)", "generation");
+  for (std::size_t i = 0; i < parts->size(); ++i) {
+    const Clip& part = (*parts)[i];
+    const MotionRecord& m = part.motions.front();
+    std::printf("%-12s %7zu %7.3f s   (%5.2f, %5.2f) %9.0f us\n", m.motion.c_str(), part.frames.size(), part.duration(),
+                m.end_position.x(), m.end_position.z(), micros_each[i]);
+  }
   std::error_code ec;
   std::filesystem::create_directories(folder, ec);
   if (ec) return Fail(folder + ": cannot create the folder (" + ec.message() + ")");
-  for (std::size_t i = 0; i <= chain.size(); ++i) {
-    const Clip& clip = i < chain.size() ? clips[i] : demo;
-    const std::string stem = i < chain.size() ? chain[i] : "demo";
+  std::string written;
+  for (std::size_t i = 0; i <= parts->size(); ++i) {
+    const Clip& clip = i < parts->size() ? (*parts)[i] : demo;
+    const std::string stem = i < parts->size() ? clip.motions.front().motion : "demo";
+    written += (written.empty() ? "" : ",") + stem;
     for (const char* ext : {".bvh", ".json"}) {
       if (Status s = WriteClip(clip, (std::filesystem::path(folder) / (stem + ext)).string(), BvhUnits::kCentimetres); !s) {
         return Fail(s.error().message);
@@ -329,20 +338,20 @@ int RunDemo(const std::string& folder, double fps, const BodyOptions& body) {
     }
   }
   const QualityReport report = CheckClip(demo);
-  std::printf("%-10s %7zu %7.3f s %9.0f us   (the four as one sequence)\n", "demo", demo.frames.size(), demo.duration(),
-              micros);
+  std::printf("%-12s %7zu %7.3f s   (%5.2f, %5.2f) %9.0f us   (all five as one sequence)\n", "demo", demo.frames.size(),
+              demo.duration(), demo.motions.back().end_position.x(), demo.motions.back().end_position.z(), micros);
   std::printf("quality: foot skate %.4f mm, floor penetration %.4f mm, CoM outside support %.3f mm, "
               "%zu range-of-motion violations: %s\n",
               report.max_skate_mm, report.max_penetration_mm, report.max_com_outside_mm, report.rom_violations.size(),
               report.passed() ? "passed" : "FAILED");
-  std::printf("wrote %s/{stand-up,squat,rise,sit-down,demo}.{bvh,json}\n", folder.c_str());
+  std::printf("wrote %s/{%s}.{bvh,json}\n", folder.c_str(), written.c_str());
   return report.passed() ? 0 : kExitCheckFailed;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"imhap: procedural human motion (stand up, sit down, squat, rise)", "imhap"};
+  CLI::App app{"imhap: procedural human motion (stand up, sit down, squat, rise, walk, crouch walk)", "imhap"};
   app.set_version_flag("--version", "imhap 0.1.0");
   app.require_subcommand(1);
 
@@ -381,7 +390,7 @@ int main(int argc, char** argv) {
   std::string demo_folder = "out";
   double demo_fps = 60.0;
   BodyOptions demo_body;
-  CLI::App* demo = app.add_subcommand("demo", "generate the demo sequence into a folder");
+  CLI::App* demo = app.add_subcommand("demo", "generate the paper's Fig. 15 sequence into a folder");
   demo->add_option("-o,--output", demo_folder, "output folder")->capture_default_str();
   demo->add_option("--fps", demo_fps, "frames per second")->capture_default_str();
   AddBodyOptions(demo, &demo_body);

@@ -18,8 +18,9 @@ Expected<SequenceFile> SequenceFromJson(std::string_view text, const std::string
   const Json& j = *parsed;
   if (!j.is_object()) return FieldError(source, "(top level)", "expected an object with a \"sequence\" array");
   for (auto it = j.begin(); it != j.end(); ++it) {
-    if (it.key() != "body" && it.key() != "fps" && it.key() != "sequence" && it.key() != "description") {
-      return FieldError(source, it.key(), "unknown key (keys: body, fps, sequence, description)");
+    if (it.key() != "body" && it.key() != "fps" && it.key() != "sequence" && it.key() != "description" &&
+        it.key() != "insert_transitions") {
+      return FieldError(source, it.key(), "unknown key (keys: body, fps, sequence, insert_transitions, description)");
     }
   }
   SequenceFile file;
@@ -42,6 +43,10 @@ Expected<SequenceFile> SequenceFromJson(std::string_view text, const std::string
     auto v = detail::GetNumber(*fps, source, "fps");
     if (!v) return v.error();
     file.fps = *v;
+  }
+  if (const Json* insert = Member(j, "insert_transitions")) {
+    if (!insert->is_boolean()) return FieldError(source, "insert_transitions", "expected true or false");
+    file.options.insert_transitions = insert->get<bool>();
   }
   const Json* sequence = Member(j, "sequence");
   if (!sequence || !sequence->is_array() || sequence->empty()) {

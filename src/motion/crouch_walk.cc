@@ -88,7 +88,9 @@ Expected<Clip> Generate(const Skeleton& skeleton, const CrouchWalkParams& p, con
     s.hip_from = mid_from - behind;
     s.hip_to = mid_to - behind;
     s.phase = first ? "start" : closing ? "close" : "step";
-    s.frames = FrameIntervals((first || closing ? 0.6 : 1.0) * step_time, options.fps);
+    // the half steps at both ends take a whole step's time: the hips ease in from rest (out to
+    // rest) and reach the steps' constant speed where they meet them
+    s.frames = FrameIntervals(step_time, options.fps);
     s.keyframe = closing ? "squat" : "K";
     steps.push_back(s);
   }
@@ -110,7 +112,6 @@ Expected<Clip> Generate(const Skeleton& skeleton, const CrouchWalkParams& p, con
   clip.keyframes.push_back({0, "squat", 0});
 
   const double head = -std::clamp(0.5 * crouch.trunk(), -DegreesToRadians(40.0), DegreesToRadians(40.0));
-  const Vec2 root_offset = detail::RotatePitch(rig.root_to_hip, crouch.pelvis_tilt);
   FootPose feet[2] = {detail::FootFlat(foot, z0), detail::FootFlat(foot, z0)};
   {
     // the first frame: the squat's bottom, both feet flat
@@ -123,9 +124,25 @@ Expected<Clip> Generate(const Skeleton& skeleton, const CrouchWalkParams& p, con
   std::string failure;
   int frame_index = 0;
   double time = 0.0;
+  // steps 3 .. n repeat step 2 mirrored and moved on
+  const bool mirror = detail::IsMirrorSymmetric(skeleton);
   for (std::size_t si = 0; si < steps.size(); ++si) {
     const Step& s = steps[si];
     const int stance = 1 - s.swing;
+    if (mirror && si >= 2 && si + 1 < steps.size()) {
+      const std::size_t first = clip.frames.size() - s.frames;
+      for (int i = 0; i < s.frames; ++i) {
+        detail::MirrorFrame(clip.frames[first + i], S, s.frames / options.fps, &clip.frames.emplace_back());
+      }
+      // the feet where this step leaves them: the swing foot down, the stance foot as planted
+      feet[s.swing] = detail::FootFlat(foot, s.to);
+      TwoLinkSolution unused;
+      feet[stance] = detail::PlantOnPrint(rig, foot, s.stance, Vec2(s.hip_to, crouch.hip.y()), max_dorsiflexion, &unused);
+      frame_index += s.frames;
+      time += s.frames / options.fps;
+      clip.keyframes.push_back({frame_index, s.keyframe, 0});
+      continue;
+    }
     const double y = crouch.hip.y();
     const double k = 4.0 / 3.0;
     const double dz = s.hip_to - s.hip_from;
@@ -141,7 +158,8 @@ Expected<Clip> Generate(const Skeleton& skeleton, const CrouchWalkParams& p, con
                                  Vec3(0, ball1.y() + lift, ball1.x() - p.foot_shape * swing_dz), Vec3(0, ball1.y(), ball1.x()));
     for (int i = 1; i <= s.frames; ++i) {
       const double u = double(i) / s.frames;
-      const Vec3 h = hip_curve.EvaluateAtFraction(u);
+      const double along = s.phase == "start" ? u * u : s.phase == "close" ? 1.0 - (1.0 - u) * (1.0 - u) : u;
+      const Vec3 h = hip_curve.EvaluateAtFraction(along);
       const Vec2 hip(h.z(), h.y());
       TwoLinkSolution legs[2];
       feet[stance] = detail::PlantOnPrint(rig, foot, s.stance, hip, max_dorsiflexion, &legs[stance]);
@@ -163,13 +181,22 @@ Expected<Clip> Generate(const Skeleton& skeleton, const CrouchWalkParams& p, con
         sw.ankle = ball - detail::RotatePitch(foot.ball, sw.pitch);
       }
 
+      // the trunk keeps the squat's lean, but where a thigh swinging forward would flex its hip
+      // beyond the limit the pelvis tilts less and the lumbar spine takes the rest
+      const double tilt = std::min(crouch.pelvis_tilt, DegreesToRadians(detail::kHipFlexionLimit) +
+                                                           std::min(legs[0].upper_pitch, legs[1].upper_pitch));
+      const double lumbar = crouch.trunk() - tilt;
+      if (lumbar > DegreesToRadians(detail::kLumbarFlexionLimit) && failure.empty()) {
+        failure = "at hip_height " + FormatNumber(p.hip_height) + " m a leg swinging forward needs the hips flexed beyond " +
+                  FormatNumber(detail::kHipFlexionLimit) + " deg with the trunk's lean (the pelvis cannot tilt back further)";
+      }
       SagittalPose sagittal;
-      const Vec2 root = hip - root_offset;
+      const Vec2 root = hip - detail::RotatePitch(rig.root_to_hip, tilt);
       sagittal.root_forward = root.x();
       sagittal.root_height = root.y();
       auto& pitch = sagittal.pitch;
-      pitch[Index(Joint::kHumanoidRoot)] = crouch.pelvis_tilt;
-      pitch[Index(Joint::kVl5)] = crouch.lumbar;
+      pitch[Index(Joint::kHumanoidRoot)] = tilt;
+      pitch[Index(Joint::kVl5)] = lumbar;
       pitch[Index(Joint::kSkullbase)] = head;
       std::uint32_t contacts = 0;
       for (int side = 0; side < 2; ++side) {
@@ -177,7 +204,7 @@ Expected<Clip> Generate(const Skeleton& skeleton, const CrouchWalkParams& p, con
           failure = "the " + std::string(kFeet[side]) + " leg cannot reach its foot in the " + s.phase +
                     " step (hip_height " + FormatNumber(p.hip_height) + " m, step_length " + FormatNumber(S) + " m)";
         }
-        const detail::LegPitches leg = detail::LegFrom(legs[side], feet[side], crouch.pelvis_tilt);
+        const detail::LegPitches leg = detail::LegFrom(legs[side], feet[side], tilt);
         const int j = Index(side == 0 ? Joint::kLHip : Joint::kRHip);
         pitch[j] = leg.hip;
         pitch[j + 1] = leg.knee;

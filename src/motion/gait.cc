@@ -1,7 +1,9 @@
 #include "gait.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <string>
 
 namespace imhap::detail {
 namespace {
@@ -125,6 +127,78 @@ std::uint32_t SiteContacts(int side, const FootPose& foot) {
   if (foot.contacts & kHeelDown) bits |= ContactBit(heel);
   if (foot.contacts & kToeDown) bits |= ContactBit(toe);
   return bits;
+}
+
+namespace {
+
+// index of the other side's joint or site, itself when unsided
+template <std::size_t N>
+std::array<int, N> MirrorMap(const std::array<std::string_view, N>& names) {
+  std::array<int, N> map{};
+  for (std::size_t i = 0; i < N; ++i) {
+    map[i] = int(i);
+    const std::string_view n = names[i];
+    if (n.size() < 2 || (n.substr(0, 2) != "l_" && n.substr(0, 2) != "r_")) continue;
+    const std::string other = std::string(n[0] == 'l' ? "r_" : "l_") + std::string(n.substr(2));
+    for (std::size_t k = 0; k < N; ++k) {
+      if (names[k] == other) map[i] = int(k);
+    }
+  }
+  return map;
+}
+
+const std::array<int, kJointCount>& JointMirror() {
+  static const std::array<int, kJointCount> map = MirrorMap(kJointNames);
+  return map;
+}
+const std::array<int, kSiteCount>& SiteMirror() {
+  static const std::array<int, kSiteCount> map = MirrorMap(kSiteNames);
+  return map;
+}
+
+Vec3 Mirrored(const Vec3& v) { return Vec3(-v.x(), v.y(), v.z()); }
+Quat Mirrored(const Quat& q) { return Quat(q.w(), q.x(), -q.y(), -q.z()); }
+
+}  // namespace
+
+bool IsMirrorSymmetric(const Skeleton& sk) {
+  const auto& joints = JointMirror();
+  for (int j = 0; j < kJointCount; ++j) {
+    const int m = joints[j];
+    if (sk.offsets[m] != Mirrored(sk.offsets[j]) || sk.segment_mass[m] != sk.segment_mass[j] ||
+        sk.segment_com[m] != Mirrored(sk.segment_com[j]) || sk.segment_length[m] != sk.segment_length[j]) {
+      return false;
+    }
+  }
+  const auto& sites = SiteMirror();
+  for (int i = 0; i < kSiteCount; ++i) {
+    if (sk.site_offsets[sites[i]] != Mirrored(sk.site_offsets[i])) return false;
+  }
+  return sk.root_rest_position.x() == 0.0;
+}
+
+void MirrorFrame(const ClipFrame& in, double shift, double dt, ClipFrame* out) {
+  const auto& joints = JointMirror();
+  const auto& sites = SiteMirror();
+  const Vec3 forward(0.0, 0.0, shift);
+  out->time = in.time + dt;
+  out->pose.root_translation = Mirrored(in.pose.root_translation) + forward;
+  for (int j = 0; j < kJointCount; ++j) {
+    const int m = joints[j];
+    out->pose.rotations[m] = Mirrored(in.pose.rotations[j]);
+    out->model.joint_positions[m] = Mirrored(in.model.joint_positions[j]) + forward;
+    out->model.joint_orientations[m] = Mirrored(in.model.joint_orientations[j]);
+  }
+  std::uint32_t contacts = 0;
+  for (int i = 0; i < kSiteCount; ++i) {
+    const int m = sites[i];
+    out->model.site_positions[m] = Mirrored(in.model.site_positions[i]) + forward;
+    if ((in.contacts >> i) & 1u) contacts |= 1u << m;
+  }
+  out->contacts = contacts;
+  out->com = Mirrored(in.com) + forward;
+  out->motion = in.motion;
+  out->phase = in.phase;
 }
 
 }  // namespace imhap::detail

@@ -72,4 +72,16 @@ bool IntersectCircles(const Vec2& c1, double r1, const Vec2& c2, double r2, bool
 // Angle of a (z, y) vector from +Y toward +Z: RotatePitch(v, p) adds p to it.
 inline double PitchAngleOf(const Vec2& v) { return std::atan2(v.x(), v.y()); }
 
+// --- periodic gaits ------------------------------------------------------------------------
+// A periodic gait's step k + 1 is step k mirrored across the character's sagittal plane (x = 0,
+// left and right swapped) and moved one step length forward, exactly, when the body is mirror
+// symmetric: the generators compute one step and copy the rest.
+
+// Left and right segments, offsets, masses, CoMs and sites mirror each other exactly.
+bool IsMirrorSymmetric(const Skeleton& skeleton);
+
+// `in` mirrored across x = 0 (left and right swapped, contacts too), moved `shift` along +Z, its
+// time advanced by `dt`.
+void MirrorFrame(const ClipFrame& in, double shift, double dt, ClipFrame* out);
+
 }  // namespace imhap::detail

@@ -7,6 +7,7 @@
 #include "imhap/motion/crouch_walk.h"
 #include "imhap/motion/squat.h"
 #include "imhap/motion/stand_up.h"
+#include "imhap/motion/turn.h"
 #include "imhap/motion/walk.h"
 
 namespace imhap {
@@ -26,6 +27,9 @@ Expected<Clip> Walk(const Skeleton& s, std::span<const double> v, const Generate
 }
 Expected<Clip> CrouchWalk(const Skeleton& s, std::span<const double> v, const GenerateOptions& o) {
   return GenerateCrouchWalk(s, CrouchWalkParams::FromValues(v), o);
+}
+Expected<Clip> Turn(const Skeleton& s, std::span<const double> v, const GenerateOptions& o) {
+  return GenerateTurn(s, TurnParams::FromValues(v), o);
 }
 Expected<Clip> Rise(const Skeleton& s, std::span<const double> v, const GenerateOptions& o) {
   return GenerateRise(s, SquatParams::FromValues(v), o);
@@ -57,6 +61,10 @@ const MotionInfo kMotions[] = {
      "one keyframe per step: the feet step_length apart, the hips at hip_height over their midpoint "
      "(the squat's offset); hips and swinging foot on cubic Bezier curves",
      CrouchWalkParams::Specs(), &CrouchWalk, Posture::kSquatting, Posture::kSquatting, kSquatState},
+    {"turn", "turn on the spot by an angle, stepping (beyond the paper)",
+     "per pair of steps the lead foot turns about the point between the feet, then the other; the pelvis "
+     "faces between them",
+     TurnParams::Specs(), &Turn, Posture::kStanding, Posture::kStanding, {}},
 };
 
 }  // namespace

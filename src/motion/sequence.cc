@@ -1,32 +1,54 @@
 #include "imhap/motion/sequence.h"
 
 #include <algorithm>
+#include <chrono>
 
 #include "imhap/core/format.h"
 
 namespace imhap {
 namespace {
 
-// the motion that takes `from` to `to`, for messages
-std::string Bridge(Posture from, Posture to) {
+// the shortest chain of motions from posture `from` to `to` (at most two)
+std::vector<const MotionInfo*> Bridge(Posture from, Posture to) {
   for (const MotionInfo& m : Motions()) {
-    if (m.start == from && m.end == to) return "'" + std::string(m.name) + "'";
+    if (m.start == from && m.end == to) return {&m};
   }
-  return "a motion from " + std::string(PostureName(from)) + " to " + std::string(PostureName(to));
+  for (const MotionInfo& a : Motions()) {
+    if (a.start != from || a.end == from) continue;
+    for (const MotionInfo& b : Motions()) {
+      if (b.start == a.end && b.end == to) return {&a, &b};
+    }
+  }
+  return {};
+}
+
+std::string Names(const std::vector<const MotionInfo*>& chain) {
+  std::string text;
+  for (const MotionInfo* m : chain) text += (text.empty() ? "'" : " then '") + std::string(m->name) + "'";
+  return text;
+}
+
+bool Sets(const SequenceStep& step, std::string_view name) {
+  return std::any_of(step.settings.begin(), step.settings.end(), [&](const ParamSetting& s) { return s.name == name; });
+}
+
+bool HasParam(const MotionInfo& motion, std::string_view name) {
+  return std::any_of(motion.params.begin(), motion.params.end(), [&](const ParamSpec& s) { return s.name == name; });
 }
 
 }  // namespace
 
-Expected<Clip> GenerateSequence(const Skeleton& skeleton, std::span<const SequenceStep> steps,
-                                const GenerateOptions& options) {
-  if (steps.empty()) return MakeError(ErrorCode::kInvalidArgument, "the sequence has no motions");
-  std::vector<Clip> parts;
-  parts.reserve(steps.size());
+namespace {
+
+// the parts, and where each comes from (for messages)
+Expected<std::vector<Clip>> Parts(const Skeleton& skeleton, std::span<const SequenceStep> given, const GenerateOptions& options,
+                                  const SequenceOptions& sequence_options, std::vector<std::string>* wheres) {
+  if (given.empty()) return MakeError(ErrorCode::kInvalidArgument, "the sequence has no motions");
+  // resolve the motions, and the transitions to insert
+  std::vector<SequenceStep> steps;
+  std::vector<std::string> inserted_notes;  // per step: why it was inserted, or empty
   const MotionInfo* previous = nullptr;
-  // the latest value of every parameter any earlier step used, as text: a motion's carried
-  // parameters come from the last motion that had them
-  std::vector<ParamSetting> carried;
-  for (const SequenceStep& step : steps) {
+  for (const SequenceStep& step : given) {
     const MotionInfo* motion = FindMotion(step.motion);
     if (motion == nullptr) {
       std::string names;
@@ -34,27 +56,60 @@ Expected<Clip> GenerateSequence(const Skeleton& skeleton, std::span<const Sequen
       return MakeError(ErrorCode::kNotFound, step.where + ": unknown motion '" + step.motion + "' (motions: " + names + ")");
     }
     if (previous != nullptr && previous->end != motion->start) {
-      return MakeError(ErrorCode::kInfeasible,
-                       step.where + ": '" + step.motion + "' starts " + std::string(PostureName(motion->start)) +
-                           " but '" + std::string(previous->name) + "' before it ends " +
-                           std::string(PostureName(previous->end)) + "; insert " +
-                           Bridge(previous->end, motion->start) + " between them");
+      const std::vector<const MotionInfo*> bridge = Bridge(previous->end, motion->start);
+      const std::string between = "'" + step.motion + "' starts " + std::string(PostureName(motion->start)) + " but '" +
+                                  std::string(previous->name) + "' before it ends " + std::string(PostureName(previous->end));
+      if (!sequence_options.insert_transitions || bridge.empty()) {
+        return MakeError(ErrorCode::kInfeasible,
+                         step.where + ": " + between + "; insert " +
+                             (bridge.empty() ? std::string("a motion between them") : Names(bridge)) + " between them" +
+                             (bridge.empty() ? "" : " (or let the sequence insert it: insert_transitions)"));
+      }
+      for (const MotionInfo* m : bridge) {
+        steps.push_back({std::string(m->name), {}, step.where + " (inserted " + std::string(m->name) + ")"});
+        inserted_notes.push_back("inserted before " + step.where + ": " + between);
+      }
     }
+    steps.push_back(step);
+    inserted_notes.emplace_back();
+    previous = motion;
+  }
+
+  std::vector<Clip> parts;
+  parts.reserve(steps.size());
+  // the latest value of every parameter any earlier step used, as text: a motion's carried
+  // parameters come from the last motion that had them
+  std::vector<ParamSetting> carried;
+  std::string next_lead;
+  Vec3 place = Vec3::Zero();
+  double heading = 0.0;
+  for (std::size_t index = 0; index < steps.size(); ++index) {
+    const SequenceStep& step = steps[index];
+    const MotionInfo* motion = FindMotion(step.motion);
     // carried parameters first, so that the step's own settings override them
     std::vector<ParamSetting> settings;
     for (std::string_view name : motion->carried) {
-      const bool given = std::any_of(step.settings.begin(), step.settings.end(),
-                                     [&](const ParamSetting& s) { return s.name == name; });
       auto from = std::find_if(carried.begin(), carried.end(), [&](const ParamSetting& s) { return s.name == name; });
-      if (!given && from != carried.end()) settings.push_back(*from);
+      if (!Sets(step, name) && from != carried.end()) settings.push_back(*from);
     }
+    if (HasParam(*motion, "lead") && !Sets(step, "lead") && !next_lead.empty()) settings.push_back({"lead", next_lead});
+    if (HasParam(*motion, "easing") && !Sets(step, "easing")) settings.push_back({"easing", "ease-in-out"});
     settings.insert(settings.end(), step.settings.begin(), step.settings.end());
     auto values = ResolveParams(motion->name, motion->params, settings);
     if (!values) return MakeError(values.error().code, step.where + ": " + values.error().message);
+    const auto start = std::chrono::steady_clock::now();
     auto part = motion->generate(skeleton, *values, options);
+    if (sequence_options.part_microseconds != nullptr) {
+      sequence_options.part_microseconds->push_back(
+          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count());
+    }
     if (!part) return MakeError(part.error().code, step.where + ": " + part.error().message);
+    PlaceClip(&*part, place, heading);
+    if (!inserted_notes[index].empty()) part->motions.front().notes.push_back(inserted_notes[index]);
+    place = part->motions.back().end_position;
+    heading = part->motions.back().end_heading;
+    if (!part->motions.back().next_lead.empty()) next_lead = part->motions.back().next_lead;
     parts.push_back(std::move(*part));
-    previous = motion;
     for (std::size_t i = 0; i < motion->params.size(); ++i) {
       const ParamSpec& spec = motion->params[i];
       const std::string text = spec.kind == ParamKind::kNumber || spec.kind == ParamKind::kInteger
@@ -68,6 +123,25 @@ Expected<Clip> GenerateSequence(const Skeleton& skeleton, std::span<const Sequen
       }
     }
   }
+  for (const SequenceStep& step : steps) wheres->push_back(step.where);
+  return parts;
+}
+
+}  // namespace
+
+Expected<std::vector<Clip>> GenerateSequenceParts(const Skeleton& skeleton, std::span<const SequenceStep> steps,
+                                                  const GenerateOptions& options,
+                                                  const SequenceOptions& sequence_options) {
+  std::vector<std::string> wheres;
+  return Parts(skeleton, steps, options, sequence_options, &wheres);
+}
+
+Expected<Clip> GenerateSequence(const Skeleton& skeleton, std::span<const SequenceStep> steps,
+                                const GenerateOptions& options, const SequenceOptions& sequence_options) {
+  std::vector<std::string> wheres;
+  auto generated = Parts(skeleton, steps, options, sequence_options, &wheres);
+  if (!generated) return generated.error();
+  std::vector<Clip>& parts = *generated;
   // join them: one allocation for all the frames
   std::size_t frames = 0;
   for (const Clip& part : parts) frames += part.frames.size() - 1;
@@ -75,7 +149,7 @@ Expected<Clip> GenerateSequence(const Skeleton& skeleton, std::span<const Sequen
   clip.frames.reserve(frames + 1);
   for (std::size_t i = 1; i < parts.size(); ++i) {
     if (Status joined = AppendClip(&clip, parts[i]); !joined) {
-      return MakeError(joined.error().code, steps[i].where + ": " + joined.error().message);
+      return MakeError(joined.error().code, wheres[i] + ": " + joined.error().message);
     }
   }
   return clip;

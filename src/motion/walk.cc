@@ -7,6 +7,7 @@
 #include "gait.h"
 #include "imhap/core/curves.h"
 #include "imhap/core/format.h"
+#include "imhap/core/leg_ik.h"
 
 namespace imhap {
 namespace {
@@ -448,7 +449,7 @@ Expected<Clip> Generate(const Skeleton& skeleton, const WalkParams& p, const Gen
 
   // the arms swing against the legs: by arm_swing each way when the legs are furthest apart (K2),
   // in proportion to the angle between the hip-to-ankle lines
-  double arm_gain = 0.0;
+  double arm_gain = 0.0, arm_norm = 0.0;
   {
     const Vec2 hip = g.HipOn(print(0), half);
     TwoLinkSolution unused;
@@ -456,16 +457,39 @@ Expected<Clip> Generate(const Skeleton& skeleton, const WalkParams& p, const Gen
     const FootPose front = detail::FootOnHeel(foot, print(1), strike_pitch);
     const double apart = PitchOfDownLink(rear.ankle - hip) - PitchOfDownLink(front.ankle - hip);
     arm_gain = DegreesToRadians(p.arm_swing) / apart;
+    arm_norm = 1.0 / apart;
+  }
+  const bool details = p.pelvic_rotation > 0.0 || p.pelvic_list > 0.0 || p.lateral_sway > 0.0;
+  const Vec3 hip_offset = RestOffsetFromRoot(skeleton, Index(Joint::kLHip));
+  double ankle_x[2];
+  {
+    ModelPose rest;
+    ForwardKinematics(skeleton, Pose::Rest(skeleton), &rest);
+    ankle_x[0] = rest.joint_positions[Index(Joint::kLTalocrural)].x();
+    ankle_x[1] = rest.joint_positions[Index(Joint::kRTalocrural)].x();
   }
   SagittalPose sagittal;
   FootPose feet[2];
   std::string failure;
   double time = 0.0;
   int frame_index = 0;
+  // steps 3 .. n repeat step 2 mirrored (phases 3k .. 3k + 2 are step k + 1's P1, P2, P3)
+  const bool mirror = detail::IsMirrorSymmetric(skeleton);
+  const int step_frames = phases.size() > 5 ? phases[3].frames + phases[4].frames + phases[5].frames : 0;
   for (std::size_t pi = 0; pi < phases.size(); ++pi) {
     const Phase& ph = phases[pi];
     const int phase_id = int(std::find(record.phases.begin(), record.phases.end(), ph.name) - record.phases.begin());
     const int swing_side = 1 - ph.stance;
+    if (mirror && pi >= 6 && pi + 2 < phases.size()) {
+      for (int i = 1; i <= ph.frames; ++i) {
+        const ClipFrame& source = clip.frames[clip.frames.size() - step_frames];
+        detail::MirrorFrame(source, S, step_frames / fps, &clip.frames.emplace_back());
+      }
+      frame_index += ph.frames;
+      time += ph.frames / fps;
+      clip.keyframes.push_back({frame_index, ph.end_keyframe, 0});
+      continue;
+    }
     for (int i = pi == 0 ? 0 : 1; i <= ph.frames; ++i) {
       const double u = double(i) / ph.frames;
       const double angle = ph.angle0 + (ph.angle1 - ph.angle0) * Progress(ph.timing, u);
@@ -511,7 +535,62 @@ Expected<Clip> Generate(const Skeleton& skeleton, const WalkParams& p, const Gen
         sagittal.pitch[s + 1] = std::min(0.0, 0.5 * arm);  // the elbow bends as the arm comes forward
       }
       ClipFrame& frame = clip.frames.emplace_back();
-      frame.com = SagittalForwardKinematics(skeleton, sagittal, 0.0, 0.0, &frame.pose, &frame.model);
+      if (!details) {
+        frame.com = SagittalForwardKinematics(skeleton, sagittal, 0.0, 0.0, &frame.pose, &frame.model);
+      } else {
+        // beyond the paper: the pelvis turns toward the swing leg, lists (the swing side drops)
+        // and sways over the stance foot; the legs reach the same feet in 3D, the trunk stays
+        // upright and facing ahead. All ease in during the start step and out at the end.
+        const double weight = ph.name == "start" ? Ease(Easing::kEaseInOut, u)
+                              : ph.name == "stop" ? 1.0 - Ease(Easing::kEaseInOut, u)
+                              : ph.name == "close" ? 0.0 : 1.0;
+        const double over = (hip.x() - g.HeelPrint(ph.stance_ankle).x()) / S;  // 0: hip over the stance heel
+        const double stance_profile = (ph.stance == 0 ? 1.0 : -1.0) * std::cos(kPi * std::clamp(over, -0.5, 0.5));
+        const double legs_apart = (leg_line[1] - leg_line[0]) * arm_norm;  // +1 at a left heel strike
+        const double yaw = -weight * DegreesToRadians(p.pelvic_rotation) * legs_apart;
+        const double roll = weight * DegreesToRadians(p.pelvic_list) * stance_profile;
+        const double sway = weight * p.lateral_sway * stance_profile;
+        const Quat pelvis = YawRotation(yaw) * Quat(Eigen::AngleAxisd(roll, Vec3::UnitZ()));
+        const Vec3 to_hips(0.0, hip_offset.y(), hip_offset.z());
+        const Vec3 hips(sway, hip.y(), hip.x());
+        Pose& pose = frame.pose;
+        pose = Pose();
+        pose.root_translation = hips - pelvis * to_hips;
+        pose.rotations[Index(Joint::kHumanoidRoot)] = pelvis;
+        // and lower it further where a hip moved away from its foot beyond the leg's reach
+        Vec3 ankles[2];
+        double drop = 0.0;
+        const double reach = rig.thigh + rig.shank;
+        for (int side = 0; side < 2; ++side) {
+          ankles[side] = Vec3(ankle_x[side], feet[side].ankle.y(), feet[side].ankle.x());
+          const Vec3 d = pose.root_translation + pelvis * RestOffsetFromRoot(skeleton, Index(side == 0 ? Joint::kLHip : Joint::kRHip)) - ankles[side];
+          const double flat = d.x() * d.x() + d.z() * d.z();
+          if (flat < reach * reach) drop = std::max(drop, d.y() - std::sqrt(reach * reach - flat) + 1e-12);
+        }
+        pose.root_translation.y() -= drop;
+        for (int side = 0; side < 2; ++side) {
+          const Side leg_side = side == 0 ? Side::kLeft : Side::kRight;
+          const Vec3 hip_world = pose.root_translation + pelvis * RestOffsetFromRoot(skeleton, Index(HipJoint(leg_side)));
+          const Vec3& ankle = ankles[side];
+          const LegIkResult leg = SolveLegIk(skeleton, leg_side, pelvis, hip_world, ankle, PitchRotation(feet[side].pitch));
+          if (!leg.reached && failure.empty()) {
+            failure = "with pelvic_rotation " + FormatNumber(p.pelvic_rotation) + " deg, pelvic_list " +
+                      FormatNumber(p.pelvic_list) + " deg and lateral_sway " + FormatNumber(p.lateral_sway) + " m the " +
+                      std::string(kFeet[side]) + " leg cannot reach its foot in " + ph.name + "; lower them";
+          }
+          const int h = Index(HipJoint(leg_side));
+          pose.rotations[h] = leg.hip;
+          pose.rotations[h + 1] = leg.knee;
+          pose.rotations[h + 2] = leg.ankle;
+          pose.rotations[h + 3] = PitchRotation(feet[side].toe_pitch - feet[side].pitch);
+          const int a = Index(side == 0 ? Joint::kLShoulder : Joint::kRShoulder);
+          pose.rotations[a] = PitchRotation(sagittal.pitch[a]);
+          pose.rotations[a + 1] = PitchRotation(sagittal.pitch[a + 1]);
+        }
+        pose.rotations[Index(Joint::kVl5)] = pelvis.conjugate();
+        ForwardKinematics(skeleton, pose, &frame.model);
+        frame.com = CenterOfMass(skeleton, frame.model);
+      }
       frame.time = time + u * ph.frames / fps;
       frame.contacts = contacts;
       frame.phase = phase_id;

@@ -35,8 +35,9 @@ std::uint32_t FootBits(int side) {
 CrouchWalkParams RandomCrouch(std::mt19937_64& rng, const Skeleton& sk) {
   CrouchWalkParams p;
   p.steps = int(Uniform(rng, 1, 5.99));
-  p.hip_height = Uniform(rng, 0.33, 0.44) * sk.stature;
-  p.step_length = Uniform(rng, 0.15, 0.25) * sk.stature;
+  p.hip_height = Uniform(rng, 0.28, 0.44) * sk.stature;
+  // the deeper the crouch, the shorter the steps the knees allow
+  p.step_length = Uniform(rng, 0.12, p.hip_height < 0.33 * sk.stature ? 0.17 : 0.25) * sk.stature;
   p.foot_lift = Uniform(rng, 0.02, 0.10);
   p.foot_shape = Uniform(rng, 0.0, 0.5);
   p.hip_bob = Uniform(rng, 0.0, 0.02);
@@ -81,13 +82,16 @@ TEST(CrouchWalk, StartsAndEndsInTheSquatAndKeepsTheHipsOnTheirCurve) {
         const Vec3 h0 = HipCentre(clip->frames[a]), h1 = HipCentre(clip->frames[b]);
         EXPECT_NEAR(h0.y(), h1.y(), 1e-9);
         const int swing = (s % 2 == 0) ? p.lead : 1 - p.lead, stance = 1 - swing;
-        const double step0 = (HipCentre(clip->frames[a + 1]) - h0).norm();
+        const double step0 = (HipCentre(clip->frames[a + 2]) - HipCentre(clip->frames[a + 1])).norm();
+        const bool constant = s > 0 && s + 2 < bounds.size();  // the half steps at the ends ease in and out
         for (int f = a + 1; f < b; ++f) {
           const ClipFrame& fr = clip->frames[f];
           const Vec3 h = HipCentre(fr);
           const double u = (h.z() - h0.z()) / (h1.z() - h0.z());
           EXPECT_NEAR(h.y(), h0.y() + 4.0 * p.hip_bob * u * (1.0 - u), 1e-6) << label << " frame " << f;
-          EXPECT_NEAR((HipCentre(clip->frames[f + 1]) - h).norm() / step0, 1.0, 0.01) << label << " frame " << f;
+          if (constant) {
+            EXPECT_NEAR((HipCentre(clip->frames[f + 1]) - h).norm() / step0, 1.0, 0.01) << label << " frame " << f;
+          }
           EXPECT_GT(LowestPoint(fr, swing), 1e-9) << label << " frame " << f;
           EXPECT_EQ(fr.contacts & FootBits(swing), 0u) << label << " frame " << f;
           EXPECT_NE(fr.contacts & FootBits(stance), 0u) << label << " frame " << f;
@@ -113,11 +117,15 @@ TEST(CrouchWalk, RejectsWhatCannotBeDoneNamingWhatWorks) {
   EXPECT_NE(deep.error().message.find("crouch-walk: the crouch is the squat's bottom, and hip_height = 0.2 m"), std::string::npos)
       << deep.error().message;
   p = CrouchWalkParams{};
-  p.hip_height = 0.42;  // the squat works, but a leg swinging forward needs more hip flexion
+  p.hip_height = 0.40;  // the squat works, but a long step needs the rear knee bent beyond its range
   auto tight = GenerateCrouchWalk(sk, p, kOptions);
   ASSERT_FALSE(tight);
-  EXPECT_NE(tight.error().message.find("hip flexion"), std::string::npos) << tight.error().message;
-  EXPECT_NE(tight.error().message.find("hip_height works between"), std::string::npos) << tight.error().message;
+  EXPECT_NE(tight.error().message.find("knee flexion"), std::string::npos) << tight.error().message;
+  EXPECT_NE(tight.error().message.find("step_length works within [0.05, "), std::string::npos) << tight.error().message;
+  p.hip_height = 0.30;
+  auto deeper = GenerateCrouchWalk(sk, p, kOptions);
+  ASSERT_FALSE(deeper);
+  EXPECT_NE(deeper.error().message.find("hip_height"), std::string::npos) << deeper.error().message;
   p = CrouchWalkParams{};
   p.steps = -1;
   auto none = GenerateCrouchWalk(sk, p, kOptions);

@@ -18,6 +18,7 @@ struct SequenceFile {
   std::optional<BodyDescription> inline_body;  // when "body" is an object (a body file's content)
   std::optional<double> fps;                 // frames per second, when given
   std::vector<SequenceStep> steps;
+  SequenceOptions options;                   // "insert_transitions"
 };
 
 // Parses a sequence file's text. A body path is taken relative to `folder`. Errors name the

@@ -9,7 +9,10 @@
 // curve that lifts its ball by foot_lift, shaped by foot_shape, easing in at lift-off and out at
 // touch-down; the stance foot stays planted (flat, or rolling over its ball once its ankle
 // reaches ankle_dorsiflexion). A first half step moves the lead foot step_length ahead and a
-// closing half step brings the trailing foot beside it.
+// closing half step brings the trailing foot beside it; in these the hips ease in from rest and
+// out to rest (so the joins with the squat and the rise are smooth). The trunk keeps the squat's
+// lean; where a thigh swinging forward would flex its hip beyond the limit, the pelvis tilts less
+// and the lumbar spine takes the rest.
 // hip_height, ankle_dorsiflexion and arm_flexion are the squat's: in a sequence they carry over
 // from the squat before, so the crouch walk starts exactly where the squat ended.
 #pragma once
