@@ -44,21 +44,25 @@ target_link_libraries(imhap_header_check PRIVATE imhap_core imhap_warnings)
 # Blender's own BVH importer, when Blender is installed (scripts/setup.sh installs it)
 find_program(IMHAP_BLENDER blender)
 if(IMHAP_BLENDER)
-  foreach(case "stand-up;adult-male;cm" "sit-down;adult-female;cm" "squat;child;m" "rise;tall-adult;m")
+  # the paper's Fig. 15 sequence (the demo) too: feet planted, upright, to scale
+  set(fig15 "${PROJECT_SOURCE_DIR}/examples/fig15.json")
+  foreach(case "stand-up;adult-male;cm" "sit-down;adult-female;cm" "squat;child;m" "rise;tall-adult;m"
+               "walk;adult-female;cm" "crouch-walk;tall-adult;m" "turn;child;cm" "${fig15};adult-male;cm")
     list(GET case 0 motion)
     list(GET case 1 body)
     list(GET case 2 units)
+    get_filename_component(name "${motion}" NAME_WE)
     if(units STREQUAL "cm")
       set(scale 0.01)
     else()
       set(scale 1)
     endif()
-    add_test(NAME Blender.BvhImport.${motion}.${body}
+    add_test(NAME Blender.BvhImport.${name}.${body}
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blender/run_bvh_import.sh $<TARGET_FILE:imhap> ${IMHAP_BLENDER}
-                     ${CMAKE_CURRENT_BINARY_DIR}/blender-${motion}-${body} ${motion} ${scale}
+                     ${CMAKE_CURRENT_BINARY_DIR}/blender-${name}-${body} ${motion} ${scale}
                      --body ${body} --fps 30 --bvh-units ${units})
-    set_tests_properties(Blender.BvhImport.${motion}.${body} PROPERTIES
+    set_tests_properties(Blender.BvhImport.${name}.${body} PROPERTIES
                          PASS_REGULAR_EXPRESSION "imhap-blender: frames [0-9]+, worst joint error 0\\.000"
-                         FAIL_REGULAR_EXPRESSION "Error|Traceback|differ|not upright")
+                         FAIL_REGULAR_EXPRESSION "Error|Traceback|differ|not upright|slide [0-9.]+ m")
   endforeach()
 endif()

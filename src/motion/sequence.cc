@@ -32,7 +32,7 @@ bool Sets(const SequenceStep& step, std::string_view name) {
   return std::any_of(step.settings.begin(), step.settings.end(), [&](const ParamSetting& s) { return s.name == name; });
 }
 
-bool HasParam(const MotionInfo& motion, std::string_view name) {
+[[maybe_unused]] bool HasParam(const MotionInfo& motion, std::string_view name) {
   return std::any_of(motion.params.begin(), motion.params.end(), [&](const ParamSpec& s) { return s.name == name; });
 }
 
@@ -66,7 +66,14 @@ Expected<std::vector<Clip>> Parts(const Skeleton& skeleton, std::span<const Sequ
                              (bridge.empty() ? "" : " (or let the sequence insert it: insert_transitions)"));
       }
       for (const MotionInfo* m : bridge) {
-        steps.push_back({std::string(m->name), {}, step.where + " (inserted " + std::string(m->name) + ")"});
+        // it takes the posture the next step asks for (a squat the crouch walk's depth)
+        std::vector<ParamSetting> posture;
+        for (const ParamSetting& given_setting : step.settings) {
+          if (std::find(m->carried.begin(), m->carried.end(), given_setting.name) != m->carried.end()) {
+            posture.push_back(given_setting);
+          }
+        }
+        steps.push_back({std::string(m->name), posture, step.where + " (inserted " + std::string(m->name) + ")"});
         inserted_notes.push_back("inserted before " + step.where + ": " + between);
       }
     }
@@ -92,7 +99,13 @@ Expected<std::vector<Clip>> Parts(const Skeleton& skeleton, std::span<const Sequ
       auto from = std::find_if(carried.begin(), carried.end(), [&](const ParamSetting& s) { return s.name == name; });
       if (!Sets(step, name) && from != carried.end()) settings.push_back(*from);
     }
-    if (HasParam(*motion, "lead") && !Sets(step, "lead") && !next_lead.empty()) settings.push_back({"lead", next_lead});
+    // the foot the previous stepping motion left free leads, unless the motion picks its own
+    // ("auto": a turn leads with the foot on the side it turns to)
+    auto lead = std::find_if(motion->params.begin(), motion->params.end(), [](const ParamSpec& s) { return s.name == "lead"; });
+    if (lead != motion->params.end() && !Sets(step, "lead") && !next_lead.empty() &&
+        (lead->choices.empty() || lead->choices[std::size_t(lead->default_value)] != "auto")) {
+      settings.push_back({"lead", next_lead});
+    }
     if (HasParam(*motion, "easing") && !Sets(step, "easing")) settings.push_back({"easing", "ease-in-out"});
     settings.insert(settings.end(), step.settings.begin(), step.settings.end());
     auto values = ResolveParams(motion->name, motion->params, settings);

@@ -50,6 +50,7 @@ struct Swing {
   // foot that slows down too much near heel strike (or starts too slowly at toe off) would fall
   // out of the leg's reach, so the generator lowers this until the leg reaches at every frame
   double ease_weight = 1.0;
+  int quartic = 0;  // 1: in (from standing), 2: out (to standing), instead of heel_easing
   bool lift_off = false;    // pitch falls from pitch0 fast (toes leave the floor first)
   bool touch_down = false;  // the last frame is in contact
   std::uint32_t start_contacts = 0, end_contacts = 0;
@@ -96,7 +97,13 @@ struct Gait {
 
 FootPose SwingFoot(const FootGeometry& foot, const Swing& s, double u) {
   FootPose pose;
-  const double e = u + s.ease_weight * (Ease(s.heel_easing, u) - u);
+  // a foot lifting off a straight leg (or setting down onto one) moves with the fourth power of
+  // time there: the knee's travel goes as the square root of the foot's, so it starts (ends) at
+  // rest too
+  const double eased = s.quartic == 1 ? u * u * u * u
+                       : s.quartic == 2 ? 1.0 - (1.0 - u) * (1.0 - u) * (1.0 - u) * (1.0 - u)
+                                        : Ease(s.heel_easing, u);
+  const double e = u + s.ease_weight * (eased - u);
   const Vec2 heel = s.heel0 + e * (s.heel1 - s.heel0);
   if (s.lift_off) {
     // the foot levels off quickly and the toes stay level, so they leave the floor at once
@@ -315,6 +322,7 @@ Expected<Clip> Generate(const Skeleton& skeleton, const WalkParams& p, const Gen
       p1.frames = frames(std::max(2.0 * (fwd - g.standing) / omega, 0.3 * step_time));
       to_k1.heel0 = g.HeelPrint(print(0));
       to_k1.start_contacts = detail::kHeelDown | detail::kToeDown;
+      to_k1.quartic = 1;
     } else {
       p1.name = "P1 K3-K1";
       p1.angle0 = -bwd;
@@ -388,6 +396,7 @@ Expected<Clip> Generate(const Skeleton& skeleton, const WalkParams& p, const Gen
     close.swing.heel0 = stop.swing.heel1;
     close.swing.heel1 = g.HeelPrint(last);
     close.swing.heel_easing = Easing::kEaseOut;
+    close.swing.quartic = 2;
     close.swing.touch_down = true;
     close.swing.end_contacts = detail::kHeelDown | detail::kToeDown;
     close.end_keyframe = "stand";

@@ -49,7 +49,31 @@ ankle = armature.matrix_world @ armature.pose.bones["l_talocrural"].head
 stature = clip["skeleton"]["stature"]
 print("imhap-blender: frames %d, worst joint error %.6f m at %s; standing at frame %d: skull top z %.4f m "
       "(stature %.4f m), ankle z %.4f m" % (len(clip["frames"]), worst, worst_at, tallest + 1, skull.z, stature, ankle.z))
+# feet planted: while a foot is flat on the floor (heel and toe tip in contact, in the JSON clip)
+# its ankle stays where it is in Blender, within 1 mm
+slide = 0.0
+for side in ("l", "r"):
+    previous = None
+    for index, frame in enumerate(clip["frames"]):
+        flat = side + "_heel" in frame["contacts"] and side + "_toe_tip" in frame["contacts"]
+        if not flat:
+            previous = None
+            continue
+        scene.frame_set(index + 1)
+        ankle_now = (armature.matrix_world @ armature.pose.bones[side + "_talocrural"].head).copy()
+        if previous is not None:
+            slide = max(slide, (ankle_now - previous).length)
+        previous = ankle_now
+print("imhap-blender: planted feet slide at most %.6f m" % slide)
+if slide > 1e-3:
+    sys.exit("planted feet slide %.6f m" % slide)
 if worst > 1e-3:
     sys.exit("joint positions differ by %.6f m at %s" % (worst, worst_at))
-if clip["frames"][tallest]["positions"]["skull_tip"][1] > stature - 1e-6 and abs(skull.z - stature) > 1e-3:
-    sys.exit("not upright and to scale: the skull top is at %.4f m, the stature is %.4f m" % (skull.z, stature))
+# (a walk's hips pass a little above their standing height, over the heel, so the tallest frame
+# is compared with the clip's own skull top, which must be about the stature in a clip that
+# stands at all; a crouch walk never does)
+expected = clip["frames"][tallest]["positions"]["skull_tip"][1]
+stands = any(f["contacts"] and f["positions"]["skull_tip"][1] > stature - 0.01 for f in clip["frames"])
+if abs(skull.z - expected) > 1e-3 or (stands and abs(expected - stature) > 0.01):
+    sys.exit("not upright and to scale: the skull top is at %.4f m, the clip has %.4f m, the stature is %.4f m" %
+             (skull.z, expected, stature))

@@ -75,7 +75,7 @@ TEST_F(Cli, MotionsJsonDescribesEveryParameter) {
   Result r = Run("motions --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  ASSERT_EQ(j.size(), 4u);
+  ASSERT_EQ(j.size(), 7u);
   EXPECT_EQ(j[0]["name"], "stand-up");
   const auto& chair = j[0]["parameters"][0];
   EXPECT_EQ(chair["name"], "chair_height");
@@ -163,7 +163,7 @@ TEST_F(Cli, BadInputsFailClearlyAndWriteNothing) {
     const char* message;
   };
   const Case cases[] = {
-      {"generate moonwalk -o x.bvh", "unknown motion 'moonwalk' (motions: stand-up, sit-down, squat, rise)"},
+      {"generate moonwalk -o x.bvh", "unknown motion 'moonwalk' (motions: stand-up, sit-down, squat, rise, walk, crouch-walk, turn)"},
       {"generate stand-up --set height=1 -o x.bvh", "stand-up has no parameter 'height' (parameters: chair_height,"},
       {"generate stand-up --set chair_height -o x.bvh", "--set 'chair_height' is malformed: expected name=value"},
       {"generate stand-up --set chair_height=2 -o x.bvh", "stand-up: chair_height = 2 m is outside [0.15, 1.2] m"},
@@ -226,7 +226,7 @@ TEST_F(Cli, ADemoThatFailsWritesNothing) {
 TEST_F(Cli, DemoWritesFilesAUserCanOpen) {
   const Result r = Run("demo -o out");
   EXPECT_EQ(r.code, 0) << r.out << r.err;
-  for (const char* name : {"demo.bvh", "demo.json", "stand-up.bvh", "squat.json", "rise.bvh", "sit-down.json"}) {
+  for (const char* name : {"demo.bvh", "demo.json", "stand-up.bvh", "walk.json", "squat.json", "crouch-walk.bvh", "rise.bvh"}) {
     EXPECT_TRUE(Exists(std::string("out/") + name)) << name;
   }
   EXPECT_NE(r.out.find("quality: foot skate 0.0000 mm"), std::string::npos) << r.out;

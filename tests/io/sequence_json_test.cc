@@ -45,7 +45,7 @@ TEST(SequenceJson, ErrorsGiveTheLineOrTheField) {
       {"{\"sequence\": [{\"hip_height\": 0.4}]}", "s.json: sequence[0].motion: missing, or not a motion name"},
       {"{\"sequence\": [{\"motion\": \"squat\", \"hip_height\": [1]}]}",
        "s.json: sequence[0].hip_height: expected a number, a name or true/false"},
-      {"{\"sequnce\": []}", "s.json: sequnce: unknown key (keys: body, fps, sequence, description)"},
+      {"{\"sequnce\": []}", "s.json: sequnce: unknown key (keys: body, fps, sequence, insert_transitions, description)"},
       {"{\"body\": 3, \"sequence\": [{\"motion\": \"squat\"}]}",
        "s.json: body: expected a preset name, a body file's path or a body object"},
   };

@@ -36,6 +36,7 @@ TEST(Sequence, ChainsMotionsIntoOneContinuousClip) {
 TEST(Sequence, CarriedParametersMakeSitDownTheExactReverse) {
   const Skeleton sk = test::PresetSkeleton("tall-adult");
   StandUpParams p;
+  p.easing = Easing::kEaseInOut;  // a sequence's default, so that it starts and ends at rest
   p.chair_height = 0.523456789;
   p.sitting_depth = 0.1111111;
   const std::vector<SequenceStep> steps = {
@@ -59,11 +60,20 @@ TEST(Sequence, APostureThatDoesNotFollowNamesTheMissingMotion) {
   auto clip = GenerateSequence(sk, steps, kOptions);
   ASSERT_FALSE(clip);
   EXPECT_EQ(clip.error().message,
-            "seq.json: sequence[1]: 'rise' starts squatting but 'stand-up' before it ends standing; insert 'squat' between them");
+            "seq.json: sequence[1]: 'rise' starts squatting but 'stand-up' before it ends standing; insert 'squat' between "
+            "them (or let the sequence insert it: insert_transitions)");
   const std::vector<SequenceStep> seated = {{"sit-down", {}, "a"}, {"squat", {}, "b"}};
   clip = GenerateSequence(sk, seated, kOptions);
   ASSERT_FALSE(clip);
-  EXPECT_EQ(clip.error().message, "b: 'squat' starts standing but 'sit-down' before it ends seated; insert 'stand-up' between them");
+  EXPECT_EQ(clip.error().message,
+            "b: 'squat' starts standing but 'sit-down' before it ends seated; insert 'stand-up' between them (or let the "
+            "sequence insert it: insert_transitions)");
+  const std::vector<SequenceStep> low = {{"walk", {}, "a"}, {"crouch-walk", {}, "b"}};
+  clip = GenerateSequence(sk, low, kOptions);
+  ASSERT_FALSE(clip);
+  EXPECT_EQ(clip.error().message,
+            "b: 'crouch-walk' starts squatting but 'walk' before it ends standing; insert 'squat' between them (or let the "
+            "sequence insert it: insert_transitions)");
 }
 
 TEST(Sequence, ErrorsNameTheStep) {
@@ -71,7 +81,7 @@ TEST(Sequence, ErrorsNameTheStep) {
   std::vector<SequenceStep> steps = {{"squat", {}, "a"}, {"moonwalk", {}, "b"}};
   auto clip = GenerateSequence(sk, steps, kOptions);
   ASSERT_FALSE(clip);
-  EXPECT_EQ(clip.error().message, "b: unknown motion 'moonwalk' (motions: stand-up, sit-down, squat, rise)");
+  EXPECT_EQ(clip.error().message, "b: unknown motion 'moonwalk' (motions: stand-up, sit-down, squat, rise, walk, crouch-walk, turn)");
   steps = {{"squat", {{"hip_height", "0.5"}}, "a"}, {"rise", {{"hip_height", "0.4"}}, "b"}};
   clip = GenerateSequence(sk, steps, kOptions);
   ASSERT_FALSE(clip);
@@ -81,6 +91,105 @@ TEST(Sequence, ErrorsNameTheStep) {
   ASSERT_FALSE(clip);
   EXPECT_EQ(clip.error().message, "a: squat: hip_height = 5 m is outside [0.1, 1.5] m");
   EXPECT_FALSE(GenerateSequence(sk, {}, kOptions));
+}
+
+// largest change of any joint's per-frame step from one frame to the next at the frames listed,
+// and over all other frames not next to one of `skip`
+struct VelocityJumps {
+  double at = 0.0, elsewhere = 0.0;
+};
+VelocityJumps Jumps(const Clip& clip, const std::vector<int>& at, const std::vector<int>& skip) {
+  VelocityJumps out;
+  for (std::size_t f = 1; f + 1 < clip.frames.size(); ++f) {
+    double worst = 0.0;
+    for (int j = 0; j < kJointCount; ++j) {
+      const Vec3 before = clip.frames[f].model.joint_positions[j] - clip.frames[f - 1].model.joint_positions[j];
+      const Vec3 after = clip.frames[f + 1].model.joint_positions[j] - clip.frames[f].model.joint_positions[j];
+      worst = std::max(worst, (after - before).norm());
+    }
+    if (std::find(at.begin(), at.end(), int(f)) != at.end()) {
+      out.at = std::max(out.at, worst);
+    } else if (std::none_of(skip.begin(), skip.end(), [&](int k) { return std::abs(k - int(f)) <= 1; })) {
+      out.elsewhere = std::max(out.elsewhere, worst);
+    }
+  }
+  return out;
+}
+
+TEST(Sequence, TheFig15ChainIsPlacedOnTheFloorAndJoinsSmoothly) {
+  for (const std::string& name : test::PresetNames()) {
+    const Skeleton sk = test::PresetSkeleton(name);
+    const double S = 0.35 * sk.stature;  // a normal step for the body
+    const std::vector<SequenceStep> steps = {{"stand-up", {}, "s[0]"},
+                                             {"walk", {{"steps", "4"}, {"step_length", std::to_string(S)}}, "s[1]"},
+                                             {"squat", {{"hip_height", std::to_string(0.28 * sk.stature)}}, "s[2]"},
+                                             {"crouch-walk", {{"steps", "4"}, {"step_length", std::to_string(0.2 * sk.stature)}}, "s[3]"},
+                                             {"rise", {}, "s[4]"}};
+    auto clip = GenerateSequence(sk, steps, kOptions);
+    ASSERT_TRUE(clip) << name << ": " << clip.error().message;
+    ASSERT_EQ(clip->motions.size(), 5u);
+    test::ExpectValidClip(*clip, name);
+    // each motion starts where the one before left the character: the walk 4 S on, the squat
+    // there, the crouch walk 4 steps further
+    EXPECT_NEAR(clip->motions[1].end_position.z(), 4 * S, 1e-9);
+    EXPECT_NEAR(clip->motions[2].end_position.z(), 4 * S, 1e-9);
+    EXPECT_NEAR(clip->motions[3].end_position.z(), 4 * S + 0.8 * sk.stature, 1e-9);
+    EXPECT_NEAR(clip->frames.back().pose.root_translation.z(), 4 * S + 0.8 * sk.stature, 1e-9);
+    // the crouch walk carried the squat's depth, the rise the crouch walk's
+    EXPECT_NEAR(clip->motions[3].parameters[2].value, 0.28 * sk.stature, 1e-9);
+    EXPECT_NEAR(clip->motions[4].parameters[0].value, 0.28 * sk.stature, 1e-9);
+    // where motions meet, joint velocities change no more than between ordinary frames
+    std::vector<int> joins, keys;
+    for (std::size_t m = 1; m < clip->motions.size(); ++m) joins.push_back(clip->motions[m].first_frame);
+    for (const Keyframe& k : clip->keyframes) keys.push_back(k.frame);
+    const VelocityJumps jumps = Jumps(*clip, joins, keys);
+    EXPECT_LE(jumps.at, jumps.elsewhere) << name;
+    EXPECT_GT(jumps.elsewhere, 0.0);
+  }
+}
+
+TEST(Sequence, ATurnChangesTheHeadingOfWhatFollows) {
+  const Skeleton sk = test::PresetSkeleton("adult-male");
+  const std::vector<SequenceStep> steps = {{"walk", {{"steps", "2"}, {"step_length", "0.6"}}, "a"},
+                                           {"turn", {{"angle", "90"}}, "b"},
+                                           {"walk", {{"steps", "3"}, {"step_length", "0.5"}}, "c"},
+                                           {"turn", {{"angle", "-45"}}, "d"},
+                                           {"walk", {{"steps", "1"}, {"step_length", "0.5"}}, "e"}};
+  auto clip = GenerateSequence(sk, steps, kOptions);
+  ASSERT_TRUE(clip) << clip.error().message;
+  test::ExpectValidClip(*clip, "turns");
+  // 1.2 m along +Z, a left turn (to +X), 1.5 m along +X, then 45 deg right: 0.5 m diagonally
+  const Vec3 expected = Vec3(1.5, 0, 1.2) + 0.5 * Vec3(std::sin(kPi / 4), 0, std::cos(kPi / 4));
+  EXPECT_NEAR((clip->motions.back().end_position - expected).norm(), 0.0, 1e-9);
+  EXPECT_NEAR(clip->motions.back().end_heading, kPi / 4, 1e-12);
+  ModelPose rest;
+  ForwardKinematics(sk, Pose::Rest(sk), &rest);
+  const Quat heading = YawRotation(kPi / 4);
+  for (int j = 0; j < kJointCount; ++j) {
+    EXPECT_NEAR((clip->frames.back().model.joint_positions[j] - (heading * rest.joint_positions[j] + expected)).norm(), 0.0, 1e-7);
+  }
+  // the second walk leads with the foot the turn left free, the first walk's lead otherwise
+  EXPECT_EQ(clip->motions[1].parameters.back().choice, "auto");  // a left turn leads with the left foot
+  EXPECT_EQ(clip->motions[1].next_lead, "left");
+  EXPECT_EQ(clip->motions[2].parameters[7].choice, "left");
+}
+
+TEST(Sequence, InsertsTheMissingTransitionsWhenAsked) {
+  const Skeleton sk = test::PresetSkeleton("adult-male");
+  SequenceOptions insert;
+  insert.insert_transitions = true;
+  const std::vector<SequenceStep> steps = {{"walk", {{"steps", "2"}}, "a"},
+                                           {"crouch-walk", {{"steps", "2"}, {"hip_height", "0.5"}}, "b"},
+                                           {"sit-down", {}, "c"}};
+  auto clip = GenerateSequence(sk, steps, kOptions, insert);
+  ASSERT_TRUE(clip) << clip.error().message;
+  std::vector<std::string> names;
+  for (const MotionRecord& m : clip->motions) names.push_back(m.motion);
+  EXPECT_EQ(names, (std::vector<std::string>{"walk", "squat", "crouch-walk", "rise", "sit-down"}));
+  EXPECT_EQ(clip->motions[1].notes.back(), "inserted before b: 'crouch-walk' starts squatting but 'walk' before it ends standing");
+  // the inserted squat goes to the depth the crouch walk asks for
+  EXPECT_NEAR(clip->frames[clip->motions[2].first_frame].model.joint_positions[Index(Joint::kLHip)].y(), 0.5, 1e-9);
+  test::ExpectValidClip(*clip, "inserted");
 }
 
 }  // namespace
