@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -113,6 +114,58 @@ TEST_F(Cli, TheReadmeExamplesRun) {
   EXPECT_EQ(r.code, 0) << r.err;
 }
 
+TEST_F(Cli, TheLocomotionExamplesRun) {
+  Result r = Run("generate walk --set steps=6 --set step_length=0.70 --set step_height=0.08 --set forward_angle=8 "
+                 "--set backward_angle=12 -o walk.bvh");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(Exists("walk.bvh"));
+  r = Run("generate crouch-walk --set steps=4 --set step_length=0.45 --set hip_height=0.55 -o crouch.json");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(Run("check crouch.json").code, 0);
+  r = Run("generate turn --set angle=-120 -o turn.json");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(Run("check turn.json").code, 0);
+  for (const char* figure : {"fig13a", "fig13b", "fig13c", "fig14a", "fig14b", "fig15"}) {
+    r = Run(std::string("generate --sequence '" IMHAP_SOURCE_DIR "/examples/") + figure + ".json' -o " + figure + ".json");
+    EXPECT_EQ(r.code, 0) << figure << ": " << r.err;
+    EXPECT_EQ(Run(std::string("check ") + figure + ".json").code, 0) << figure;
+  }
+  // the demo is examples/fig15.json, byte for byte
+  r = Run("demo -o out");
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto text = [&](const char* name) {
+    std::ifstream in(folder_ / name, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  EXPECT_FALSE(text("fig15.json").empty());
+  EXPECT_EQ(text("out/demo.json"), text("fig15.json"));
+}
+
+TEST_F(Cli, MalformedSequencesFailWithTheirPlace) {
+  std::ofstream(folder_ / "syntax.json") << "{\"sequence\": [\n  {\"motion\": \"walk\",}\n]}";
+  Result r = Run("generate --sequence syntax.json -o x.bvh");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("syntax.json: line 2, column"), std::string::npos) << r.err;
+  std::ofstream(folder_ / "unknown.json") << R"({"sequence": [{"motion": "walk"}, {"motion": "moonwalk"}]})";
+  r = Run("generate --sequence unknown.json -o x.bvh");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("unknown.json: sequence[1]: unknown motion 'moonwalk'"), std::string::npos) << r.err;
+  std::ofstream(folder_ / "gap.json") << R"({"sequence": [{"motion": "walk"}, {"motion": "crouch-walk"}]})";
+  r = Run("generate --sequence gap.json -o x.bvh");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("insert 'squat' between them"), std::string::npos) << r.err;
+  std::ofstream(folder_ / "bridged.json")
+      << R"({"insert_transitions": true, "sequence": [{"motion": "walk"}, {"motion": "crouch-walk"}]})";
+  r = Run("generate --sequence bridged.json -o bridged.json.out.json");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("wrote bridged.json.out.json: 3 motions"), std::string::npos) << r.out;
+  std::ofstream(folder_ / "flag.json") << R"({"insert_transitions": "yes", "sequence": [{"motion": "walk"}]})";
+  r = Run("generate --sequence flag.json -o x.bvh");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("flag.json: insert_transitions: expected true or false"), std::string::npos) << r.err;
+  EXPECT_FALSE(Exists("x.bvh"));
+}
+
 TEST_F(Cli, SequenceFilesRun) {
   const std::string examples = IMHAP_SOURCE_DIR "/examples/sequences/";
   Result r = Run("generate --sequence '" + examples + "low-postures.json' -o low.bvh");
@@ -186,6 +239,12 @@ TEST_F(Cli, BadInputsFailClearlyAndWriteNothing) {
       {"generate stand-up --set duration=0.3 --fps 5 -o x.bvh", "stand-up: duration = 0.3 s at 5 fps gives 2 frame intervals"},
       {"generate squat --set body.l_thigh.length=0.5 -o x.bvh", "squat: the legs differ (l_thigh 0.5 m, r_thigh 0.42875 m)"},
       {"demo -o out --body examples.json", "examples.json: cannot be read"},
+      {"generate walk --set step_length=1.4 -o x.bvh", "for this body step_length works within [0.39, 0.85] m"},
+      {"generate walk --set steps=0 -o x.bvh", "walk: steps = 0 is outside [1, 200]"},
+      {"generate walk --set steps=2.5 -o x.bvh", "walk: steps = '2.5' is not a whole number"},
+      {"generate crouch-walk --set hip_height=0.2 -o x.bvh", "crouch-walk: the crouch is the squat's bottom, and hip_height = 0.2 m"},
+      {"generate crouch-walk --set hip_height=0.95 -o x.bvh", "is not below the standing hip height"},
+      {"generate turn --set angle=270 -o x.bvh", "turn: angle = 270 deg is outside [-180, 180] deg"},
   };
   for (const Case& c : cases) {
     const Result r = Run(c.args);
