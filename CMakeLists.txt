@@ -42,7 +42,7 @@ include(GNUInstallDirs)
 # imhap::core — skeleton, body, kinematics, curves, quality checks, generators (std + Eigen only)
 add_library(imhap_core
   src/core/body.cc src/core/clip.cc src/core/curves.cc src/core/format.cc src/core/kinematics.cc
-  src/core/leg_ik.cc src/core/quality.cc src/core/rom.cc src/core/skeleton.cc
+  src/core/leg_ik.cc src/core/quality.cc src/core/recycling_allocator.cc src/core/rom.cc src/core/skeleton.cc
   src/motion/motion.cc src/motion/params.cc src/motion/gait.cc src/motion/sagittal_rig.cc src/motion/sequence.cc src/motion/squat.cc
   src/motion/stand_up.cc src/motion/walk.cc src/motion/crouch_walk.cc src/motion/turn.cc)
 add_library(imhap::core ALIAS imhap_core)

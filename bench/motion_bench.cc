@@ -61,6 +61,32 @@ void BM_Steps(benchmark::State& state, const char* motion) {
                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK_CAPTURE(BM_Steps, walk, "walk")->Arg(1)->Arg(4)->Arg(40)->Unit(benchmark::kMicrosecond);
+
+// the same with every step computed: a body whose left hand is 1 g heavier than the right is not
+// mirror symmetric, so the generators cannot copy step 2 mirrored into the later steps
+const Skeleton& LopsidedBody() {
+  static const Skeleton skeleton = [] {
+    BodyDescription body = *MakePresetBody("adult-male");
+    const double hand = body.segments[Index(Joint::kLRadiocarpal)].mass;
+    (void)SetBodyValue(&body, "l_hand.mass", hand + 0.001);
+    return *BuildSkeleton(body);
+  }();
+  return skeleton;
+}
+void BM_StepsComputed(benchmark::State& state, const char* motion) {
+  const std::vector<ParamSetting> settings = {{"steps", std::to_string(state.range(0))}};
+  std::size_t frames = 0;
+  for (auto _ : state) {
+    auto clip = GenerateMotion(motion, LopsidedBody(), settings, GenerateOptions{60.0});
+    if (!clip) state.SkipWithError(clip.error().message.c_str());
+    frames = clip->frames.size();
+    benchmark::DoNotOptimize(clip->frames.back().com);
+  }
+  state.SetItemsProcessed(int64_t(state.iterations() * frames));
+  state.counters["frames"] = double(frames);
+}
+BENCHMARK_CAPTURE(BM_StepsComputed, walk, "walk")->Arg(4)->Arg(40)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_StepsComputed, crouch_walk, "crouch-walk")->Arg(4)->Arg(40)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Steps, crouch_walk, "crouch-walk")->Arg(1)->Arg(4)->Arg(40)->Unit(benchmark::kMicrosecond);
 
 // the demo: stand-up, squat, rise, sit-down as one sequence (four solves, 421 frames, joins)

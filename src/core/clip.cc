@@ -70,6 +70,22 @@ Status AppendClip(Clip* clip, const Clip& next, double max_jump) {
 }
 
 void PlaceClip(Clip* clip, const Vec3& offset, double heading) {
+  if (heading == 0.0) {
+    if (offset == Vec3::Zero()) return;
+    // a move without a turn: translations only
+    for (ClipFrame& f : clip->frames) {
+      f.pose.root_translation += offset;
+      for (Vec3& p : f.model.joint_positions) p += offset;
+      for (Vec3& s : f.model.site_positions) s += offset;
+      f.com += offset;
+    }
+    for (Chair& c : clip->chairs) c.seat_front += offset;
+    for (MotionRecord& m : clip->motions) {
+      for (ComTarget& t : m.com_targets) t.point += offset;
+      m.end_position += offset;
+    }
+    return;
+  }
   const Quat turn = YawRotation(heading);
   const Eigen::Matrix3d r = turn.toRotationMatrix();
   for (ClipFrame& f : clip->frames) {

@@ -65,6 +65,7 @@ double CubicBezier::ParameterAtFraction(double fraction) const {
     const double length = arc_length_[i] + half * (5.0 / 9.0 * Derivative(mid - half * x).norm() +
                                                    8.0 / 9.0 * Derivative(mid).norm() +
                                                    5.0 / 9.0 * Derivative(mid + half * x).norm());
+    if (std::abs(length - target) <= 1e-13 * total) break;
     const double speed = Derivative(u).norm();
     if (speed < 1e-12) break;
     u = std::clamp(u - (length - target) / speed, 0.0, 1.0);

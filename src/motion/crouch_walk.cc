@@ -121,7 +121,14 @@ Expected<Clip> Generate(const Skeleton& skeleton, const CrouchWalkParams& p, con
     start.com = SagittalForwardKinematics(skeleton, first, 0.0, 0.0, &start.pose, &start.model);
     start.contacts = detail::FeetFlatContacts();
   }
-  std::string failure;
+  std::string failure, rom_failure;
+  struct Tracks {
+    std::string phase;
+    int frames;
+    double dz, swing_dz, ball_y;
+    std::vector<Vec2> hip, ball;
+  };
+  std::vector<Tracks> tracks;
   int frame_index = 0;
   double time = 0.0;
   // steps 3 .. n repeat step 2 mirrored and moved on
@@ -146,41 +153,55 @@ Expected<Clip> Generate(const Skeleton& skeleton, const CrouchWalkParams& p, con
     const double y = crouch.hip.y();
     const double k = 4.0 / 3.0;
     const double dz = s.hip_to - s.hip_from;
-    const CubicBezier hip_curve(Vec3(0, y, s.hip_from), Vec3(0, y + k * p.hip_bob, s.hip_from + dz / 3.0),
-                                Vec3(0, y + k * p.hip_bob, s.hip_from + 2.0 * dz / 3.0), Vec3(0, y, s.hip_to));
     // the swinging foot leaves from its stance pose (heel maybe up) and lands flat
     const FootPose lift_off = feet[s.swing];
     const Vec2 ball0 = detail::BallOf(foot, lift_off);
     const Vec2 ball1 = Vec2(s.to, foot.ankle_height) + foot.ball;
     const double swing_dz = ball1.x() - ball0.x();
-    const double lift = k * p.foot_lift;
-    const CubicBezier foot_curve(Vec3(0, ball0.y(), ball0.x()), Vec3(0, ball0.y() + lift, ball0.x() + p.foot_shape * swing_dz),
-                                 Vec3(0, ball1.y() + lift, ball1.x() - p.foot_shape * swing_dz), Vec3(0, ball1.y(), ball1.x()));
+    // the hips' and the ball's points at every frame of the step, relative to where they start:
+    // the same for every step of a kind, so they are found along the curves once
+    auto known = std::find_if(tracks.begin(), tracks.end(), [&](const Tracks& t) {
+      return t.phase == s.phase && t.frames == s.frames && std::abs(t.dz - dz) < 1e-12 &&
+             std::abs(t.swing_dz - swing_dz) < 1e-12 && std::abs(t.ball_y - ball0.y()) < 1e-12;
+    });
+    if (known == tracks.end()) {
+      Tracks t{s.phase, s.frames, dz, swing_dz, ball0.y(), {}, {}};
+      const CubicBezier hip_curve(Vec3(0, y, 0), Vec3(0, y + k * p.hip_bob, dz / 3.0), Vec3(0, y + k * p.hip_bob, 2.0 * dz / 3.0),
+                                  Vec3(0, y, dz));
+      const double lift = k * p.foot_lift;
+      const CubicBezier foot_curve(Vec3(0, ball0.y(), 0), Vec3(0, ball0.y() + lift, p.foot_shape * swing_dz),
+                                   Vec3(0, ball1.y() + lift, swing_dz - p.foot_shape * swing_dz), Vec3(0, ball1.y(), swing_dz));
+      for (int i = 0; i <= s.frames; ++i) {
+        const double u = double(i) / s.frames;
+        const double along = s.phase == "start" ? u * u : s.phase == "close" ? 1.0 - (1.0 - u) * (1.0 - u) : u;
+        const Vec3 h = hip_curve.EvaluateAtFraction(along);
+        const Vec3 b = foot_curve.EvaluateAtFraction(Ease(Easing::kEaseInOut, u));
+        t.hip.emplace_back(h.z(), h.y());
+        t.ball.emplace_back(b.z(), b.y());
+      }
+      tracks.push_back(std::move(t));
+      known = tracks.end() - 1;
+    }
     for (int i = 1; i <= s.frames; ++i) {
       const double u = double(i) / s.frames;
-      const double along = s.phase == "start" ? u * u : s.phase == "close" ? 1.0 - (1.0 - u) * (1.0 - u) : u;
-      const Vec3 h = hip_curve.EvaluateAtFraction(along);
-      const Vec2 hip(h.z(), h.y());
+      const Vec2 hip = known->hip[i] + Vec2(s.hip_from, 0.0);
       TwoLinkSolution legs[2];
       feet[stance] = detail::PlantOnPrint(rig, foot, s.stance, hip, max_dorsiflexion, &legs[stance]);
       const double e = Ease(Easing::kEaseInOut, u);
-      const Vec3 b = foot_curve.EvaluateAtFraction(e);
+      const Vec2 ball = known->ball[i] + Vec2(ball0.x(), 0.0);
       FootPose& sw = feet[s.swing];
       sw.pitch = lift_off.pitch * (1.0 - e);
       sw.toe_pitch = 0.0;
-      sw.ankle = Vec2(b.z(), b.y()) - detail::RotatePitch(foot.ball, sw.pitch);
+      sw.ankle = ball - detail::RotatePitch(foot.ball, sw.pitch);
       sw.contacts = i == s.frames ? detail::kHeelDown | detail::kToeDown : 0u;
       if (i == s.frames) sw = detail::FootFlat(foot, s.to);  // exactly on its footprint
       // the foot hangs from the shank: where the ankle would bend up beyond its limit the foot
       // tips down about its ball, which stays on its curve
-      const Vec2 ball = Vec2(b.z(), b.y());
-      for (int iteration = 0;; ++iteration) {
-        legs[s.swing] = SolveTwoLink(hip, sw.ankle, rig.thigh, rig.shank, true);
-        if (i == s.frames || iteration == 12 || legs[s.swing].lower_pitch - sw.pitch <= swing_dorsiflexion + 1e-9) break;
-        sw.pitch = legs[s.swing].lower_pitch - swing_dorsiflexion;
-        sw.ankle = ball - detail::RotatePitch(foot.ball, sw.pitch);
+      legs[s.swing] = SolveTwoLink(hip, sw.ankle, rig.thigh, rig.shank, true);
+      if (i < s.frames && legs[s.swing].lower_pitch - sw.pitch > swing_dorsiflexion) {
+        detail::HoldAnkle(rig, ball, foot.ball, hip, swing_dorsiflexion, &sw, &legs[s.swing]);
+        sw.toe_pitch = 0.0;
       }
-
       // the trunk keeps the squat's lean, but where a thigh swinging forward would flex its hip
       // beyond the limit the pelvis tilts less and the lumbar spine takes the rest
       const double tilt = std::min(crouch.pelvis_tilt, DegreesToRadians(detail::kHipFlexionLimit) +
@@ -220,21 +241,20 @@ Expected<Clip> Generate(const Skeleton& skeleton, const CrouchWalkParams& p, con
       frame.time = time + i / options.fps;
       frame.contacts = contacts;
       frame.phase = s.phase == "start" ? 0 : s.phase == "step" ? 1 : 2;
+      // range of motion, at every frame computed (the mirrored steps repeat them)
+      if (rom_failure.empty()) {
+        if (auto violation = detail::RomViolationOf(sagittal)) {
+          rom_failure = "frame " + std::to_string(clip.frames.size() - 1) + " (" + s.phase + ") needs " + *violation;
+        }
+      }
     }
     frame_index += s.frames;
     time += s.frames / options.fps;
     clip.keyframes.push_back({frame_index, s.keyframe, 0});
   }
   if (!failure.empty()) return Infeasible(failure);
-  // joint ranges: the first two steps and the closing one hold every kind of frame
-  const int head_frames = steps[0].frames + (steps.size() > 2 ? steps[1].frames + steps[2].frames : 0);
-  const int tail_frames = steps.back().frames + (steps.size() > 1 ? steps[steps.size() - 2].frames : 0);
-  for (int i = 0; i <= total; ++i) {
-    if (i > head_frames && i < total - tail_frames) continue;
-    if (auto violation = detail::RomViolationOf(clip.frames[i].pose)) {
-      return Infeasible("frame " + std::to_string(i) + " (" + record.phases[clip.frames[i].phase] + ") needs " + *violation +
-                        " with step_length " + FormatNumber(S) + " m at hip_height " + FormatNumber(p.hip_height) + " m");
-    }
+  if (!rom_failure.empty()) {
+    return Infeasible(rom_failure + " with step_length " + FormatNumber(S) + " m at hip_height " + FormatNumber(p.hip_height) + " m");
   }
   clip.motions.push_back(std::move(record));
   return clip;

@@ -120,6 +120,24 @@ FootPose PlantOnPrint(const SagittalRig& rig, const FootGeometry& foot, double a
   return rolled;
 }
 
+bool HoldAnkle(const SagittalRig& rig, const Vec2& pivot, const Vec2& pivot_offset, const Vec2& hip,
+               double dorsiflexion, FootPose* pose, TwoLinkSolution* leg) {
+  // the knee relative to the pivot with the foot flat and the ankle at the angle
+  const Vec2 knee_rest = -pivot_offset + rig.shank * Vec2(std::sin(dorsiflexion), std::cos(dorsiflexion));
+  Vec2 knee;
+  if (!IntersectCircles(pivot, knee_rest.norm(), hip, rig.thigh, false, &knee)) return false;
+  const double pitch = PitchAngleOf(knee - pivot) - PitchAngleOf(knee_rest);
+  const double toe_relative = pose->toe_pitch - pose->pitch;
+  pose->pitch = pitch;
+  pose->toe_pitch = pitch + toe_relative;
+  pose->ankle = pivot - RotatePitch(pivot_offset, pitch);
+  leg->middle = knee;
+  leg->upper_pitch = PitchOfDownLink(knee - hip);
+  leg->lower_pitch = PitchOfDownLink(pose->ankle - knee);
+  leg->reached = true;
+  return true;
+}
+
 std::uint32_t SiteContacts(int side, const FootPose& foot) {
   const Site heel = side == 0 ? Site::kLHeel : Site::kRHeel;
   const Site toe = side == 0 ? Site::kLToeTip : Site::kRToeTip;

@@ -48,6 +48,14 @@ FootPose FootOnBall(const FootGeometry& foot, double ankle_z, double pitch);
 FootPose PlantOnPrint(const SagittalRig& rig, const FootGeometry& foot, double ankle_z, const Vec2& hip,
                       double max_dorsiflexion, TwoLinkSolution* leg);
 
+// A foot hanging from its shank with the ankle bent up by exactly `dorsiflexion` (rad), turned
+// about a point of the foot (`pivot_offset` from the ankle, in the flat foot: the heel or the
+// ball) that stays at `pivot`: solves the foot's pitch so that the knee, bent ahead, lies the
+// thigh's length from `hip` (closed form: two circles). Sets pose (ankle, pitch; toe_pitch
+// follows the foot) and the leg, or returns false when the hip is out of reach of that shape.
+bool HoldAnkle(const SagittalRig& rig, const Vec2& pivot, const Vec2& pivot_offset, const Vec2& hip,
+               double dorsiflexion, FootPose* pose, TwoLinkSolution* leg);
+
 // World pitches of one leg from the hip joint centre to the foot, and its joints' local pitches.
 struct LegPitches {
   double hip = 0.0, knee = 0.0, ankle = 0.0, toe = 0.0;  // local pitches (hip relative to the pelvis)

@@ -136,6 +136,28 @@ std::optional<std::string> RomViolationOf(const Pose& pose) {
   return std::nullopt;
 }
 
+std::optional<std::string> RomViolationOf(const SagittalPose& pose) {
+  for (const RomLimit& limit : RomLimits()) {
+    // the same unwrapping as AnatomicalAngleDegrees: the turn nearest the allowed range
+    const double raw = RadiansToDegrees(limit.sign * pose.pitch[Index(limit.joint)]);
+    if (raw >= limit.min_degrees && raw <= limit.max_degrees) continue;
+    double angle = raw, least = 1e300;
+    for (double candidate : {raw - 360.0, raw, raw + 360.0}) {
+      const double excess = std::max({limit.min_degrees - candidate, candidate - limit.max_degrees, 0.0});
+      if (excess < least) {
+        least = excess;
+        angle = candidate;
+      }
+    }
+    if (angle < limit.min_degrees - 1e-9 || angle > limit.max_degrees + 1e-9) {
+      return std::string(kJointNames[Index(limit.joint)]) + " " + std::string(limit.movement) + " " +
+             FormatFixed(angle, 1) + " deg (allowed [" + FormatNumber(limit.min_degrees) + ", " +
+             FormatNumber(limit.max_degrees) + "])";
+    }
+  }
+  return std::nullopt;
+}
+
 std::uint32_t FeetFlatContacts() {
   return ContactBit(Site::kLHeel) | ContactBit(Site::kLToeTip) | ContactBit(Site::kRHeel) |
          ContactBit(Site::kRToeTip);

@@ -93,6 +93,10 @@ void AppendFrame(Clip* clip, const SagittalRig& rig, const SymmetricPose& symmet
 // (allowed [min, max])"; nullopt when every joint is in range.
 std::optional<std::string> RomViolationOf(const Pose& pose);
 
+// The same for a sagittal pose, whose joints turn about X only (no trigonometry: fast enough to
+// check every frame).
+std::optional<std::string> RomViolationOf(const SagittalPose& pose);
+
 // Contact bits of both feet flat on the floor.
 std::uint32_t FeetFlatContacts();
 

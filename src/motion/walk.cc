@@ -128,22 +128,19 @@ constexpr double kSwingDorsiflexionMax = DegreesToRadians(19.5);
 constexpr double kToeClearance = 0.005;
 void KeepSwingAnkle(const SagittalRig& rig, const FootGeometry& foot, const Vec2& hip, FootPose* pose,
                     TwoLinkSolution* ik) {
+  *ik = SolveTwoLink(hip, pose->ankle, rig.thigh, rig.shank, true);
+  if (ik->lower_pitch - pose->pitch <= kSwingDorsiflexion + 1e-12) return;
   const FootPose planned = *pose;
   const Vec2 heel = detail::HeelOf(foot, planned);
   for (double limit = kSwingDorsiflexion;; limit += DegreesToRadians(0.5)) {
     *pose = planned;
-    for (int iteration = 0;; ++iteration) {
-      *ik = SolveTwoLink(hip, pose->ankle, rig.thigh, rig.shank, true);
-      if (iteration == 3 || ik->lower_pitch - pose->pitch <= limit + 1e-12) break;
-      const double pitch = ik->lower_pitch - limit;
-      pose->toe_pitch += pitch - pose->pitch;
-      pose->pitch = pitch;
-      pose->ankle = heel - detail::RotatePitch(foot.heel, pitch);
-    }
-    if (pose->pitch == planned.pitch || limit >= kSwingDorsiflexionMax - 1e-12 ||
-        detail::ToeTipOf(foot, *pose).y() >= kToeClearance) {
+    TwoLinkSolution held;
+    if (!detail::HoldAnkle(rig, heel, foot.heel, hip, limit, pose, &held)) {
+      *pose = planned;  // out of reach that way: keep the plan (the leg stretches toward it)
       return;
     }
+    *ik = held;
+    if (limit >= kSwingDorsiflexionMax - 1e-12 || detail::ToeTipOf(foot, *pose).y() >= kToeClearance) return;
   }
 }
 
@@ -479,7 +476,7 @@ Expected<Clip> Generate(const Skeleton& skeleton, const WalkParams& p, const Gen
   }
   SagittalPose sagittal;
   FootPose feet[2];
-  std::string failure;
+  std::string failure, rom_failure;
   double time = 0.0;
   int frame_index = 0;
   // steps 3 .. n repeat step 2 mirrored (phases 3k .. 3k + 2 are step k + 1's P1, P2, P3)
@@ -604,30 +601,22 @@ Expected<Clip> Generate(const Skeleton& skeleton, const WalkParams& p, const Gen
       frame.contacts = contacts;
       frame.phase = phase_id;
       frame.motion = 0;
+      // range of motion, at every frame computed (the mirrored steps repeat them)
+      if (rom_failure.empty()) {
+        auto violation = details ? detail::RomViolationOf(frame.pose) : detail::RomViolationOf(sagittal);
+        if (violation) rom_failure = "frame " + std::to_string(clip.frames.size() - 1) + " (" + ph.name + ") needs " + *violation;
+      }
     }
     frame_index += ph.frames;
     time += ph.frames / fps;
     clip.keyframes.push_back({frame_index, ph.end_keyframe, 0});
   }
   if (!failure.empty()) return Infeasible(failure);
-  // range of motion: every kind of phase appears in the first step, the second and the closing
-  // one; later steps repeat them shifted
-  int checked = 0;
-  for (std::size_t i = 0; i < std::min<std::size_t>(5, phases.size()); ++i) checked += phases[i].frames;
-  auto rom_check = [&](int from, int to) -> Status {
-    for (int i = from; i <= to; ++i) {
-      if (auto violation = detail::RomViolationOf(clip.frames[i].pose)) {
-        return Infeasible("frame " + std::to_string(i) + " (" + record.phases[clip.frames[i].phase] + ") needs " + *violation +
-                          " with step_length " + FormatNumber(S) + " m, step_height " + FormatNumber(p.step_height) +
-                          " m, forward_angle " + FormatNumber(p.forward_angle) + " deg, backward_angle " +
-                          FormatNumber(p.backward_angle) + " deg");
-      }
-    }
-    return Status::Ok();
-  };
-  if (Status rom = rom_check(0, std::min(checked, total)); !rom) return rom.error();
-  const int tail = phases[phases.size() - 1].frames + phases[phases.size() - 2].frames + phases[phases.size() - 3].frames;
-  if (Status rom = rom_check(std::max(0, total - tail), total); !rom) return rom.error();
+  if (!rom_failure.empty()) {
+    return Infeasible(rom_failure + " with step_length " + FormatNumber(S) + " m, step_height " + FormatNumber(p.step_height) +
+                      " m, forward_angle " + FormatNumber(p.forward_angle) + " deg, backward_angle " +
+                      FormatNumber(p.backward_angle) + " deg");
+  }
   clip.motions.push_back(std::move(record));
   return clip;
 }

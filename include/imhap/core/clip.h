@@ -7,6 +7,7 @@
 
 #include "imhap/core/expected.h"
 #include "imhap/core/kinematics.h"
+#include "imhap/core/recycling_allocator.h"
 
 namespace imhap {
 
@@ -79,7 +80,7 @@ struct Chair {
 struct Clip {
   double fps = 60.0;
   Skeleton skeleton;
-  std::vector<ClipFrame> frames;
+  std::vector<ClipFrame, RecyclingAllocator<ClipFrame>> frames;
   std::vector<Keyframe> keyframes;
   std::vector<MotionRecord> motions;
   std::vector<Chair> chairs;
