@@ -292,11 +292,11 @@ int RunCheck(const std::string& file, const QualityThresholds& thresholds) {
 // --- demo -----------------------------------------------------------------------------------
 // the paper's Fig. 15, as in examples/fig15.json (a test keeps the two the same)
 std::vector<SequenceStep> DemoSteps() {
-  return {{"stand-up", {{"chair_height", "0.45"}}, "demo: stand-up"},
-          {"walk", {{"steps", "4"}, {"step_length", "0.65"}}, "demo: walk"},
-          {"squat", {{"hip_height", "0.45"}}, "demo: squat"},
-          {"crouch-walk", {{"steps", "4"}, {"step_length", "0.40"}}, "demo: crouch-walk"},
-          {"rise", {}, "demo: rise"}};
+  return {{"stand-up", {{"chair_height", "0.45"}}, "demo step 1"},
+          {"walk", {{"steps", "4"}, {"step_length", "0.65"}}, "demo step 2"},
+          {"squat", {{"hip_height", "0.45"}}, "demo step 3"},
+          {"crouch-walk", {{"steps", "4"}, {"step_length", "0.40"}}, "demo step 4"},
+          {"rise", {}, "demo step 5"}};
 }
 
 int RunDemo(const std::string& folder, double fps, const BodyOptions& body) {
@@ -351,7 +351,7 @@ int RunDemo(const std::string& folder, double fps, const BodyOptions& body) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"imhap: procedural human motion (stand up, sit down, squat, rise, walk, crouch walk)", "imhap"};
+  CLI::App app{"imhap: procedural human motion (stand up, sit down, squat, rise, walk, crouch walk, turn)", "imhap"};
   app.set_version_flag("--version", "imhap 0.1.0");
   app.require_subcommand(1);
 

@@ -166,6 +166,10 @@ std::string ClipToJson(const Clip& clip) {
     }
     jm["com_targets"] = targets;
     jm["notes"] = m.notes;
+    // where the motion leaves the character on the floor, and the foot to lead with next
+    jm["end_position"] = Vec3Json(m.end_position);
+    jm["end_heading_deg"] = Round9(RadiansToDegrees(m.end_heading));
+    jm["next_lead"] = m.next_lead;
     motions.push_back(jm);
   }
   j["motions"] = motions;
@@ -345,6 +349,18 @@ Expected<Clip> ClipFromJson(std::string_view text, const std::string& source) {
         if (n.is_string()) m.notes.push_back(n.get<std::string>());
       }
     }
+    // placement (optional: files of earlier versions have none)
+    if (const Json* end = Member(jm, "end_position")) {
+      auto v = GetVec3(*end, source, path + ".end_position");
+      if (!v) return v.error();
+      m.end_position = *v;
+    }
+    if (const Json* heading = Member(jm, "end_heading_deg")) {
+      auto v = detail::GetNumber(*heading, source, path + ".end_heading_deg");
+      if (!v) return v.error();
+      m.end_heading = DegreesToRadians(*v);
+    }
+    if (const Json* lead = Member(jm, "next_lead"); lead && lead->is_string()) m.next_lead = lead->get<std::string>();
     clip.motions.push_back(m);
   }
   if (const Json* keyframes = Member(j, "keyframes"); keyframes && keyframes->is_array()) {

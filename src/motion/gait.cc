@@ -46,7 +46,8 @@ FootPose FootOnBall(const FootGeometry& foot, double ankle_z, double pitch) {
   pose.pitch = pitch;
   pose.toe_pitch = 0.0;
   pose.ankle = ball - RotatePitch(foot.ball, pitch);
-  pose.contacts = pitch > 0.0 ? kToeDown : kHeelDown | kToeDown;
+  // a heel up by less than a micrometre is down
+  pose.contacts = pitch * 0.2 > 1e-6 ? kToeDown : kHeelDown | kToeDown;
   return pose;
 }
 

@@ -9,6 +9,12 @@
 namespace imhap::detail {
 namespace {
 Vec2 ZY(const Vec3& v) { return Vec2(v.z(), v.y()); }
+
+// an angle beyond a limit, with enough decimals that it does not read as the limit itself
+std::string AngleText(double angle, const RomLimit& limit) {
+  const bool close = std::abs(angle - limit.min_degrees) < 0.05 || std::abs(angle - limit.max_degrees) < 0.05;
+  return FormatFixed(angle, close ? 3 : 1);
+}
 }  // namespace
 
 SagittalRig::SagittalRig(const Skeleton& sk) : skeleton(&sk) {
@@ -129,7 +135,7 @@ std::optional<std::string> RomViolationOf(const Pose& pose) {
     const double angle = AnatomicalAngleDegrees(limit.joint, pose.rotations[Index(limit.joint)]);
     if (angle < limit.min_degrees - 1e-9 || angle > limit.max_degrees + 1e-9) {
       return std::string(kJointNames[Index(limit.joint)]) + " " + std::string(limit.movement) + " " +
-             FormatFixed(angle, 1) + " deg (allowed [" + FormatNumber(limit.min_degrees) + ", " +
+             AngleText(angle, limit) + " deg (allowed [" + FormatNumber(limit.min_degrees) + ", " +
              FormatNumber(limit.max_degrees) + "])";
     }
   }
@@ -151,7 +157,7 @@ std::optional<std::string> RomViolationOf(const SagittalPose& pose) {
     }
     if (angle < limit.min_degrees - 1e-9 || angle > limit.max_degrees + 1e-9) {
       return std::string(kJointNames[Index(limit.joint)]) + " " + std::string(limit.movement) + " " +
-             FormatFixed(angle, 1) + " deg (allowed [" + FormatNumber(limit.min_degrees) + ", " +
+             AngleText(angle, limit) + " deg (allowed [" + FormatNumber(limit.min_degrees) + ", " +
              FormatNumber(limit.max_degrees) + "])";
     }
   }

@@ -25,8 +25,8 @@ constexpr ParamSpec kSpecs[] = {
     {"lead", ParamKind::kChoice, "", 0.0, 0.0, 2.0, "the foot that steps first; auto: the one on the side of the turn", kLeads},
 };
 
-constexpr double kSettle = 0.25;
-constexpr double kLiftedDorsiflexion = 15.0;  // deg  // s, lowering before the first step and rising after the last
+constexpr double kSettle = 0.25;              // s, lowering before the first step and rising after the last
+constexpr double kLiftedDorsiflexion = 15.0;  // deg, the most a lifted foot's ankle bends up
 
 Error Infeasible(std::string message) { return MakeError(ErrorCode::kInfeasible, "turn: " + std::move(message)); }
 
@@ -153,8 +153,8 @@ Expected<Clip> GenerateTurn(const Skeleton& skeleton, const TurnParams& p, const
       }
       if (!leg.reached && failure.empty()) {
         failure = "the " + std::string(kFeet[side]) + " leg cannot reach its foot turned " +
-                  FormatFixed(RadiansToDegrees(foot_heading[side] - yaw), 1) + " deg against the pelvis; raise dip (now " +
-                  FormatNumber(p.dip) + " m) or lower max_step_angle (now " + FormatNumber(p.max_step_angle) + " deg)";
+                  FormatFixed(RadiansToDegrees(foot_heading[side] - yaw), 1) + " deg against the pelvis with straight legs; raise dip (now " +
+                  FormatNumber(p.dip) + " m: the knees must bend a little for the hips to turn over planted feet)";
       }
       pose.rotations[Index(Joint(Index(AnkleJoint(s)) + 1))] = PitchRotation(-pitch);  // toes level
       pose.rotations[Index(HipJoint(s))] = leg.hip;

@@ -203,9 +203,9 @@ namespace {
 Expected<Clip> Generate(const Skeleton& skeleton, const WalkParams& p, const GenerateOptions& options);
 
 // the step lengths that work with the other parameters as given, for messages: scanned in 1 cm
-// steps (one step each), so that a range with gaps is reported as such
+// steps (two steps each), so that a range with gaps is reported as such
 std::string StepLengthRange(const Skeleton& skeleton, WalkParams p, const GenerateOptions& options) {
-  p.steps = 1;
+  p.steps = std::min(p.steps, 2);  // two steps hold every kind of phase
   const double top = 2.0 * WalkLegLength(skeleton) * std::sin(DegreesToRadians(60.0));
   double lo = -1.0, hi = -1.0;
   bool gaps = false;
@@ -536,7 +536,7 @@ Expected<Clip> Generate(const Skeleton& skeleton, const WalkParams& p, const Gen
       for (int side = 0; side < 2; ++side) {
         const int s = Index(side == 0 ? Joint::kLShoulder : Joint::kRShoulder);
         // the arm swings against its own side's leg (a leg forward has the smaller pitch)
-        const double arm = arm_gain * (leg_line[1 - side] - leg_line[side]);
+        const double arm = arm_gain * std::clamp((leg_line[1 - side] - leg_line[side]) * arm_norm, -1.0, 1.0) / arm_norm;
         sagittal.pitch[s] = arm;
         sagittal.pitch[s + 1] = std::min(0.0, 0.5 * arm);  // the elbow bends as the arm comes forward
       }
@@ -552,7 +552,8 @@ Expected<Clip> Generate(const Skeleton& skeleton, const WalkParams& p, const Gen
                               : ph.name == "close" ? 0.0 : 1.0;
         const double over = (hip.x() - g.HeelPrint(ph.stance_ankle).x()) / S;  // 0: hip over the stance heel
         const double stance_profile = (ph.stance == 0 ? 1.0 : -1.0) * std::cos(kPi * std::clamp(over, -0.5, 0.5));
-        const double legs_apart = (leg_line[1] - leg_line[0]) * arm_norm;  // +1 at a left heel strike
+        // +1 at a left heel strike (no further: the legs open a little wider while the rear foot rolls)
+        const double legs_apart = std::clamp((leg_line[1] - leg_line[0]) * arm_norm, -1.0, 1.0);
         const double yaw = -weight * DegreesToRadians(p.pelvic_rotation) * legs_apart;
         const double roll = weight * DegreesToRadians(p.pelvic_list) * stance_profile;
         const double sway = weight * p.lateral_sway * stance_profile;

@@ -72,5 +72,29 @@ TEST(Clip, AppendRejectsAJump) {
   EXPECT_EQ(s.error().message, "'squat' does not start where 'walk' ends: humanoid_root jumps 0.9600 m");
 }
 
+TEST(RecyclingAllocator, HandsFreedFrameBuffersOutAgain) {
+  const std::size_t frames = 200;  // about 400 KB
+  const void* first = nullptr;
+  {
+    std::vector<ClipFrame, RecyclingAllocator<ClipFrame>> a;
+    a.reserve(frames);
+    first = a.data();
+    a.emplace_back().com = Vec3(1, 2, 3);
+    EXPECT_EQ(a.front().com, Vec3(1, 2, 3));
+  }
+  std::vector<ClipFrame, RecyclingAllocator<ClipFrame>> b;
+  b.reserve(frames - 10);  // a little smaller fits the kept buffer
+  b.resize(frames - 10);
+  for (std::size_t i = 0; i < b.size(); ++i) b[i].time = double(i);
+  EXPECT_EQ(b.back().time, double(frames - 11));
+#if !defined(__SANITIZE_ADDRESS__)
+  EXPECT_EQ(static_cast<const void*>(b.data()), first);
+#endif
+  // a much smaller request does not take a big buffer, and small ones are never kept
+  std::vector<ClipFrame, RecyclingAllocator<ClipFrame>> c;
+  c.reserve(3);
+  EXPECT_NE(static_cast<const void*>(c.data()), first);
+}
+
 }  // namespace
 }  // namespace imhap

@@ -118,25 +118,36 @@ void AssimpWorld(const aiScene* scene, const aiNode* node, const aiMatrix4x4& pa
 }
 
 TEST(Bvh, AssimpReadsTheSameJointPositions) {
-  const Clip clip = Generated("stand-up", "adult-female");
-  const std::string path = (std::filesystem::temp_directory_path() / "imhap_assimp_test.bvh").string();
-  ASSERT_TRUE(WriteFileAtomically(path, ClipToBvh(clip)));
-  Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFile(path, 0);
-  ASSERT_NE(scene, nullptr) << importer.GetErrorString();
-  ASSERT_EQ(scene->mNumAnimations, 1u);
-  double worst = 0.0;
-  for (std::size_t f = 0; f < clip.frames.size(); ++f) {
-    std::map<std::string, Vec3> world;
-    AssimpWorld(scene, scene->mRootNode, aiMatrix4x4(), unsigned(f), &world);
-    for (int j = 0; j < kJointCount; ++j) {
-      const auto it = world.find(std::string(kJointNames[j]));
-      ASSERT_NE(it, world.end()) << kJointNames[j];
-      worst = std::max(worst, (it->second * 0.01 - clip.frames[f].model.joint_positions[j]).norm());
+  // a motion in the sagittal plane, one that walks off, one that turns and a 3D walk (pelvis
+  // rotation, list and sway): every joint where the clip has it, every frame
+  std::vector<std::pair<std::string, Clip>> clips = {{"stand-up", Generated("stand-up", "adult-female")},
+                                                     {"walk", Generated("walk", "tall-adult")},
+                                                     {"turn", Generated("turn", "child")}};
+  const std::vector<ParamSetting> natural = {
+      {"pelvic_rotation", "5"}, {"pelvic_list", "4"}, {"lateral_sway", "0.03"}, {"arm_swing", "20"}};
+  auto detailed = GenerateMotion("walk", test::PresetSkeleton("adult-male"), natural, GenerateOptions{30.0});
+  ASSERT_TRUE(detailed) << detailed.error().message;
+  clips.emplace_back("walk 3D", *detailed);
+  for (const auto& [name, clip] : clips) {
+    const std::string path = (std::filesystem::temp_directory_path() / "imhap_assimp_test.bvh").string();
+    ASSERT_TRUE(WriteFileAtomically(path, ClipToBvh(clip)));
+    Assimp::Importer importer;
+    const aiScene* scene = importer.ReadFile(path, 0);
+    ASSERT_NE(scene, nullptr) << importer.GetErrorString();
+    ASSERT_EQ(scene->mNumAnimations, 1u);
+    double worst = 0.0;
+    for (std::size_t f = 0; f < clip.frames.size(); ++f) {
+      std::map<std::string, Vec3> world;
+      AssimpWorld(scene, scene->mRootNode, aiMatrix4x4(), unsigned(f), &world);
+      for (int j = 0; j < kJointCount; ++j) {
+        const auto it = world.find(std::string(kJointNames[j]));
+        ASSERT_NE(it, world.end()) << kJointNames[j];
+        worst = std::max(worst, (it->second * 0.01 - clip.frames[f].model.joint_positions[j]).norm());
+      }
     }
+    EXPECT_LT(worst, 1e-6) << name;
+    std::filesystem::remove(path);
   }
-  EXPECT_LT(worst, 1e-6);
-  std::filesystem::remove(path);
 }
 #endif
 

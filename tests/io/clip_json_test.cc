@@ -5,6 +5,7 @@
 #include "fixture.h"
 #include "imhap/core/quality.h"
 #include "imhap/motion/motion.h"
+#include "imhap/motion/sequence.h"
 
 namespace imhap {
 namespace {
@@ -52,6 +53,31 @@ TEST(ClipJson, RoundTripKeepsFramesContactsAndLabels) {
     EXPECT_TRUE(read.passed()) << (read.failures.empty() ? "" : read.failures.front());
     EXPECT_EQ(original.quasi_static_frames, read.quasi_static_frames);
     EXPECT_NEAR(original.max_com_outside_mm, read.max_com_outside_mm, 1e-5);
+  }
+}
+
+TEST(ClipJson, KeepsWhereEachMotionLeavesTheCharacter) {
+  const Skeleton sk = test::PresetSkeleton("adult-male");
+  const std::vector<SequenceStep> steps = {{"walk", {{"steps", "3"}}, "a"}, {"turn", {{"angle", "-90"}}, "b"},
+                                           {"walk", {{"steps", "1"}}, "c"}};
+  auto clip = GenerateSequence(sk, steps, GenerateOptions{30.0});
+  ASSERT_TRUE(clip) << clip.error().message;
+  auto back = ClipFromJson(ClipToJson(*clip), "walk.json");
+  ASSERT_TRUE(back) << back.error().message;
+  ASSERT_EQ(back->motions.size(), 3u);
+  for (std::size_t m = 0; m < 3; ++m) {
+    EXPECT_NEAR((back->motions[m].end_position - clip->motions[m].end_position).norm(), 0.0, 1e-8);
+    EXPECT_NEAR(back->motions[m].end_heading, clip->motions[m].end_heading, 1e-9);
+    EXPECT_EQ(back->motions[m].next_lead, clip->motions[m].next_lead);
+  }
+  // 3 steps of 0.65 m ahead, a right turn (to -X), one step that way
+  EXPECT_NEAR((back->motions[2].end_position - Vec3(-0.65, 0, 1.95)).norm(), 0.0, 1e-8);
+  EXPECT_NEAR(back->motions[2].end_heading, -kPi / 2, 1e-9);
+  // and every frame's pose, so the 3D turn survives the file too
+  for (std::size_t f = 0; f < clip->frames.size(); ++f) {
+    for (int j = 0; j < kJointCount; ++j) {
+      EXPECT_NEAR((back->frames[f].model.joint_positions[j] - clip->frames[f].model.joint_positions[j]).norm(), 0.0, 1e-8);
+    }
   }
 }
 

@@ -185,6 +185,50 @@ TEST(Walk, ArmSwingCountersTheLegsAndOffIsThePaper) {
   test::ExpectValidClip(*swung, "arm swing");
 }
 
+TEST(Walk, NaturalDetailMovesThePelvisNotTheFeet) {
+  for (const std::string& name : test::PresetNames()) {
+    const Skeleton sk = PresetSkeleton(name);
+    WalkParams p;
+    p.step_length = 0.37 * sk.stature;
+    auto plain = GenerateWalk(sk, p, kOptions);
+    p.pelvic_rotation = 5.0;
+    p.pelvic_list = 4.0;
+    p.lateral_sway = 0.02;
+    p.arm_swing = 15.0;
+    auto natural = GenerateWalk(sk, p, kOptions);
+    ASSERT_TRUE(plain && natural) << name << ": " << (natural ? plain.error().message : natural.error().message);
+    ASSERT_EQ(plain->frames.size(), natural->frames.size());
+    test::ExpectValidClip(*natural, name + " natural");
+    double widest_sway = 0.0, widest_yaw = 0.0, widest_roll = 0.0;
+    for (std::size_t i = 0; i < plain->frames.size(); ++i) {
+      const ClipFrame &a = plain->frames[i], &b = natural->frames[i];
+      // the feet are where the paper puts them: ankles and foot sites to 1e-9 m
+      for (Joint j : {Joint::kLTalocrural, Joint::kRTalocrural, Joint::kLMetatarsophalangeal, Joint::kRMetatarsophalangeal}) {
+        EXPECT_NEAR((a.model.joint_positions[Index(j)] - b.model.joint_positions[Index(j)]).norm(), 0.0, 1e-9) << name << " " << i;
+      }
+      for (Site s : {Site::kLHeel, Site::kRHeel, Site::kLToeTip, Site::kRToeTip}) {
+        EXPECT_NEAR((a.model.site_positions[Index(s)] - b.model.site_positions[Index(s)]).norm(), 0.0, 1e-9) << name << " " << i;
+      }
+      EXPECT_EQ(a.contacts, b.contacts);
+      const Vec3 hips = 0.5 * (b.model.joint_positions[Index(Joint::kLHip)] + b.model.joint_positions[Index(Joint::kRHip)]);
+      widest_sway = std::max(widest_sway, std::abs(hips.x()));
+      const Vec3 forward = b.pose.rotations[0] * Vec3::UnitZ();
+      widest_yaw = std::max(widest_yaw, std::abs(RadiansToDegrees(std::atan2(forward.x(), forward.z()))));
+      const Vec3 left = b.pose.rotations[0] * Vec3::UnitX();
+      widest_roll = std::max(widest_roll, std::abs(RadiansToDegrees(std::asin(left.y()))));
+      // the trunk stays upright and facing ahead
+      EXPECT_NEAR(b.model.joint_orientations[Index(Joint::kVl5)].angularDistance(Quat::Identity()), 0.0, 1e-9);
+    }
+    // the pelvis sways toward each stance foot and turns and lists by up to the amplitudes
+    EXPECT_GT(widest_sway, 0.9 * 0.02) << name;
+    EXPECT_LE(widest_sway, 0.02 + 1e-12) << name;
+    EXPECT_GT(widest_yaw, 0.9 * 5.0) << name;
+    EXPECT_LE(widest_yaw, 5.0 + 1e-9) << name;
+    EXPECT_GT(widest_roll, 0.9 * 4.0) << name;
+    EXPECT_LE(widest_roll, 4.0 + 1e-9) << name;
+  }
+}
+
 TEST(Walk, RejectsImpossibleStepsNamingTheRange) {
   const Skeleton sk = PresetSkeleton("adult-male");
   WalkParams p;

@@ -35,7 +35,7 @@ struct MotionInfo {
   std::span<const std::string_view> carried;
 };
 
-// Every motion: stand-up, sit-down, squat, rise.
+// Every motion: stand-up, sit-down, squat, rise, walk, crouch-walk, turn.
 std::span<const MotionInfo> Motions();
 
 // nullptr when unknown.

@@ -5,8 +5,9 @@
 // print. Angles of "the leg" are angles of the line from that heel print to the hip, from the
 // vertical (standing it is already a few degrees forward, WalkStandingAngle: the heel is behind
 // the ankle). Three keyframes per step:
-//   K1 the swing heel raised by step_height above its standing height, alongside the stance
-//      heel; the stance leg forward_angle ahead of the vertical.
+//   K1 the swing heel raised by step_height above its standing height, the swing foot flat and
+//      ahead of the hip, its shank vertical under a knee bent just enough for that height; the
+//      stance leg forward_angle ahead of the vertical.
 //   K2 heel strike step_length ahead of the other foot's heel print: the hip is the apex of the
 //      isosceles triangle with sides L and base step_length on the two heel prints, the angle
 //      between the legs 2 asin(S / 2L); the front leg straight with the ankle in its rest angle.
