@@ -239,7 +239,7 @@ TEST_F(Cli, BadInputsFailClearlyAndWriteNothing) {
       {"generate stand-up --set duration=0.3 --fps 5 -o x.bvh", "stand-up: duration = 0.3 s at 5 fps gives 2 frame intervals"},
       {"generate squat --set body.l_thigh.length=0.5 -o x.bvh", "squat: the legs differ (l_thigh 0.5 m, r_thigh 0.42875 m)"},
       {"demo -o out --body examples.json", "examples.json: cannot be read"},
-      {"generate walk --set step_length=1.4 -o x.bvh", "for this body step_length works within [0.39, 0.85] m"},
+      {"generate walk --set step_length=1.4 -o x.bvh", "for this body step_length works at some lengths between [0.39, 0.85] m"},
       {"generate walk --set steps=0 -o x.bvh", "walk: steps = 0 is outside [1, 200]"},
       {"generate walk --set steps=2.5 -o x.bvh", "walk: steps = '2.5' is not a whole number"},
       {"generate crouch-walk --set hip_height=0.2 -o x.bvh", "crouch-walk: the crouch is the squat's bottom, and hip_height = 0.2 m"},

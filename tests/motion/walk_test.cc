@@ -235,7 +235,8 @@ TEST(Walk, RejectsImpossibleStepsNamingTheRange) {
   p.step_length = 1.3;
   auto too_long = GenerateWalk(sk, p, kOptions);
   ASSERT_FALSE(too_long);
-  EXPECT_NE(too_long.error().message.find("step_length works within ["), std::string::npos) << too_long.error().message;
+  // (the scan reports gaps: with the defaults 0.78 m needs the hip extended 0.2 deg too far)
+  EXPECT_NE(too_long.error().message.find("for this body step_length works"), std::string::npos) << too_long.error().message;
   p.step_length = 0.2;  // the legs open less than backward_angle allows
   p.forward_angle = 4.0;
   auto too_short = GenerateWalk(sk, p, kOptions);
@@ -255,8 +256,9 @@ TEST(Walk, RejectsImpossibleStepsNamingTheRange) {
   p = WalkParams{};
   p.step_length = 1.3;
   const std::string message = GenerateWalk(sk, p, kOptions).error().message;
-  const std::size_t at = message.find("within [");
-  const double lo = std::stod(message.substr(at + 8));
+  const std::size_t at = message.find(" [", message.find("step_length works"));
+  ASSERT_NE(at, std::string::npos) << message;
+  const double lo = std::stod(message.substr(at + 2));
   const double hi = std::stod(message.substr(message.find(", ", at) + 2));
   p.step_length = lo;
   EXPECT_TRUE(GenerateWalk(sk, p, kOptions)) << lo;
