@@ -18,10 +18,8 @@ const Skeleton& DefaultBody() {
   return skeleton;
 }
 
-void BM_Generate(benchmark::State& state, const char* motion, const char* duration = nullptr) {
-  const Skeleton& skeleton = DefaultBody();
-  std::vector<ParamSetting> settings;
-  if (duration != nullptr) settings.push_back({"duration", duration});
+// generates `motion` once per iteration and reports its frames
+void Measure(benchmark::State& state, const Skeleton& skeleton, const char* motion, const std::vector<ParamSetting>& settings) {
   std::size_t frames = 0;
   for (auto _ : state) {
     auto clip = GenerateMotion(motion, skeleton, settings, GenerateOptions{60.0});
@@ -33,6 +31,12 @@ void BM_Generate(benchmark::State& state, const char* motion, const char* durati
   state.counters["frames"] = double(frames);
   state.counters["ns_per_frame"] = benchmark::Counter(double(state.iterations() * frames),
                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+void BM_Generate(benchmark::State& state, const char* motion, const char* duration = nullptr) {
+  std::vector<ParamSetting> settings;
+  if (duration != nullptr) settings.push_back({"duration", duration});
+  Measure(state, DefaultBody(), motion, settings);
 }
 BENCHMARK_CAPTURE(BM_Generate, stand_up, "stand-up")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Generate, sit_down, "sit-down")->Unit(benchmark::kMicrosecond);
@@ -46,19 +50,7 @@ BENCHMARK_CAPTURE(BM_Generate, squat_15s, "squat", "15")->Unit(benchmark::kMicro
 // stepping motions by number of steps: the difference between 40 and 4 steps over 36 is the
 // cost of one step alone, without the start and closing steps and the checks of the first ones
 void BM_Steps(benchmark::State& state, const char* motion) {
-  const Skeleton& skeleton = DefaultBody();
-  const std::vector<ParamSetting> settings = {{"steps", std::to_string(state.range(0))}};
-  std::size_t frames = 0;
-  for (auto _ : state) {
-    auto clip = GenerateMotion(motion, skeleton, settings, GenerateOptions{60.0});
-    if (!clip) state.SkipWithError(clip.error().message.c_str());
-    frames = clip->frames.size();
-    benchmark::DoNotOptimize(clip->frames.back().com);
-  }
-  state.SetItemsProcessed(int64_t(state.iterations() * frames));
-  state.counters["frames"] = double(frames);
-  state.counters["ns_per_frame"] = benchmark::Counter(double(state.iterations() * frames),
-                                                      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  Measure(state, DefaultBody(), motion, {{"steps", std::to_string(state.range(0))}});
 }
 BENCHMARK_CAPTURE(BM_Steps, walk, "walk")->Arg(1)->Arg(4)->Arg(40)->Unit(benchmark::kMicrosecond);
 
@@ -74,10 +66,17 @@ const Skeleton& LopsidedBody() {
   return skeleton;
 }
 void BM_StepsComputed(benchmark::State& state, const char* motion) {
-  const std::vector<ParamSetting> settings = {{"steps", std::to_string(state.range(0))}};
+  Measure(state, LopsidedBody(), motion, {{"steps", std::to_string(state.range(0))}});
+}
+BENCHMARK_CAPTURE(BM_StepsComputed, walk, "walk")->Arg(4)->Arg(40)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_StepsComputed, crouch_walk, "crouch-walk")->Arg(4)->Arg(40)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Steps, crouch_walk, "crouch-walk")->Arg(1)->Arg(4)->Arg(40)->Unit(benchmark::kMicrosecond);
+
+// generates a sequence once per iteration
+void MeasureSequence(benchmark::State& state, const std::vector<SequenceStep>& steps) {
   std::size_t frames = 0;
   for (auto _ : state) {
-    auto clip = GenerateMotion(motion, LopsidedBody(), settings, GenerateOptions{60.0});
+    auto clip = GenerateSequence(DefaultBody(), steps, GenerateOptions{60.0});
     if (!clip) state.SkipWithError(clip.error().message.c_str());
     frames = clip->frames.size();
     benchmark::DoNotOptimize(clip->frames.back().com);
@@ -85,45 +84,23 @@ void BM_StepsComputed(benchmark::State& state, const char* motion) {
   state.SetItemsProcessed(int64_t(state.iterations() * frames));
   state.counters["frames"] = double(frames);
 }
-BENCHMARK_CAPTURE(BM_StepsComputed, walk, "walk")->Arg(4)->Arg(40)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_StepsComputed, crouch_walk, "crouch-walk")->Arg(4)->Arg(40)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_Steps, crouch_walk, "crouch-walk")->Arg(1)->Arg(4)->Arg(40)->Unit(benchmark::kMicrosecond);
 
-// the demo: stand-up, squat, rise, sit-down as one sequence (four solves, 421 frames, joins)
+// stand-up, squat, rise, sit-down as one sequence (four solves, 421 frames, joins)
 void BM_Sequence(benchmark::State& state) {
-  const Skeleton& skeleton = DefaultBody();
   std::vector<SequenceStep> steps;
   for (const char* m : {"stand-up", "squat", "rise", "sit-down"}) steps.push_back({m, {}, "bench"});
-  std::size_t frames = 0;
-  for (auto _ : state) {
-    auto clip = GenerateSequence(skeleton, steps, GenerateOptions{60.0});
-    if (!clip) state.SkipWithError(clip.error().message.c_str());
-    frames = clip->frames.size();
-    benchmark::DoNotOptimize(clip->frames.back().com);
-  }
-  state.SetItemsProcessed(int64_t(state.iterations() * frames));
-  state.counters["frames"] = double(frames);
+  MeasureSequence(state, steps);
 }
 BENCHMARK(BM_Sequence)->Unit(benchmark::kMicrosecond);
 
 // the README's main job: the paper's Fig. 15 (stand-up, walk 4 steps, squat, crouch-walk 4 steps,
 // rise), as `imhap demo` generates it
 void BM_Demo(benchmark::State& state) {
-  const Skeleton& skeleton = DefaultBody();
-  const std::vector<SequenceStep> steps = {{"stand-up", {{"chair_height", "0.45"}}, "bench"},
-                                           {"walk", {{"steps", "4"}, {"step_length", "0.65"}}, "bench"},
-                                           {"squat", {{"hip_height", "0.45"}}, "bench"},
-                                           {"crouch-walk", {{"steps", "4"}, {"step_length", "0.40"}}, "bench"},
-                                           {"rise", {}, "bench"}};
-  std::size_t frames = 0;
-  for (auto _ : state) {
-    auto clip = GenerateSequence(skeleton, steps, GenerateOptions{60.0});
-    if (!clip) state.SkipWithError(clip.error().message.c_str());
-    frames = clip->frames.size();
-    benchmark::DoNotOptimize(clip->frames.back().com);
-  }
-  state.SetItemsProcessed(int64_t(state.iterations() * frames));
-  state.counters["frames"] = double(frames);
+  MeasureSequence(state, {{"stand-up", {{"chair_height", "0.45"}}, "bench"},
+                          {"walk", {{"steps", "4"}, {"step_length", "0.65"}}, "bench"},
+                          {"squat", {{"hip_height", "0.45"}}, "bench"},
+                          {"crouch-walk", {{"steps", "4"}, {"step_length", "0.40"}}, "bench"},
+                          {"rise", {}, "bench"}});
 }
 BENCHMARK(BM_Demo)->Unit(benchmark::kMicrosecond);
 
