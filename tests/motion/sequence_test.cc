@@ -174,6 +174,36 @@ TEST(Sequence, ATurnChangesTheHeadingOfWhatFollows) {
   EXPECT_EQ(clip->motions[2].parameters[7].choice, "left");
 }
 
+TEST(Sequence, PartsArePlacedAndTimedBeforeTheyAreJoined) {
+  const Skeleton sk = test::PresetSkeleton("short-adult");
+  const std::vector<SequenceStep> steps = {{"walk", {{"steps", "2"}, {"step_length", "0.5"}}, "a"},
+                                           {"turn", {{"angle", "180"}}, "b"},
+                                           {"walk", {{"steps", "2"}, {"step_length", "0.5"}}, "c"}};
+  std::vector<double> micros;
+  SequenceOptions timed;
+  timed.part_microseconds = &micros;
+  auto parts = GenerateSequenceParts(sk, steps, kOptions, timed);
+  ASSERT_TRUE(parts) << parts.error().message;
+  ASSERT_EQ(parts->size(), 3u);
+  ASSERT_EQ(micros.size(), 3u);
+  for (double m : micros) EXPECT_GT(m, 0.0);
+  // each part starts where the one before it ends, to rounding
+  for (std::size_t i = 1; i < parts->size(); ++i) {
+    const ClipFrame& end = (*parts)[i - 1].frames.back();
+    const ClipFrame& start = (*parts)[i].frames.front();
+    for (int j = 0; j < kJointCount; ++j) {
+      EXPECT_NEAR((end.model.joint_positions[j] - start.model.joint_positions[j]).norm(), 0.0, 1e-7) << i;
+    }
+  }
+  // walking back after the half turn: the character ends where it started, facing -Z
+  EXPECT_NEAR(parts->back().motions.back().end_position.norm(), 0.0, 1e-9);
+  auto joined = GenerateSequence(sk, steps, kOptions);
+  ASSERT_TRUE(joined);
+  EXPECT_EQ(joined->frames.size(),
+            (*parts)[0].frames.size() + (*parts)[1].frames.size() + (*parts)[2].frames.size() - 2);
+  EXPECT_EQ(joined->frames.back().model.joint_positions[0], parts->back().frames.back().model.joint_positions[0]);
+}
+
 TEST(Sequence, InsertsTheMissingTransitionsWhenAsked) {
   const Skeleton sk = test::PresetSkeleton("adult-male");
   SequenceOptions insert;
