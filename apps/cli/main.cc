@@ -290,19 +290,23 @@ int RunCheck(const std::string& file, const QualityThresholds& thresholds) {
 }
 
 // --- demo -----------------------------------------------------------------------------------
-// the paper's Fig. 15, as in examples/fig15.json (a test keeps the two the same)
-std::vector<SequenceStep> DemoSteps() {
-  return {{"stand-up", {{"chair_height", "0.45"}}, "demo step 1"},
-          {"walk", {{"steps", "4"}, {"step_length", "0.65"}}, "demo step 2"},
-          {"squat", {{"hip_height", "0.45"}}, "demo step 3"},
-          {"crouch-walk", {{"steps", "4"}, {"step_length", "0.40"}}, "demo step 4"},
+// the paper's Fig. 15, as in examples/fig15.json for the default body (a test keeps the two the
+// same); for another body its lengths are scaled by its stature over the default's 1.75 m, so
+// that a child or a tall adult does the same sequence in proportion (the paper's Fig. 17)
+std::vector<SequenceStep> DemoSteps(double stature) {
+  const double scale = stature / 1.75;
+  auto length = [&](double metres) { return FormatNumber(metres * scale); };
+  return {{"stand-up", {{"chair_height", length(0.45)}}, "demo step 1"},
+          {"walk", {{"steps", "4"}, {"step_length", length(0.65)}}, "demo step 2"},
+          {"squat", {{"hip_height", length(0.45)}}, "demo step 3"},
+          {"crouch-walk", {{"steps", "4"}, {"step_length", length(0.40)}}, "demo step 4"},
           {"rise", {}, "demo step 5"}};
 }
 
 int RunDemo(const std::string& folder, double fps, const BodyOptions& body) {
   auto skeleton = ResolveBody(body, {});
   if (!skeleton) return Fail(skeleton.error().message);
-  const std::vector<SequenceStep> steps = DemoSteps();
+  const std::vector<SequenceStep> steps = DemoSteps(skeleton->stature);
   std::printf("imhap demo (the paper's Fig. 15): body %s (%.2f m, %.1f kg), %g fps\n", skeleton->name.c_str(),
               skeleton->stature, skeleton->total_mass, fps);
   // generate everything first, so that a failure writes nothing

@@ -282,6 +282,15 @@ TEST_F(Cli, ADemoThatFailsWritesNothing) {
   EXPECT_FALSE(Exists("out"));
 }
 
+TEST_F(Cli, TheDemoFitsEveryPreset) {
+  // its lengths scale with the stature, so every body does the same sequence in proportion
+  for (const char* body : {"adult-female", "tall-adult", "short-adult", "child"}) {
+    const Result r = Run(std::string("demo -o ") + body + " --body " + body);
+    EXPECT_EQ(r.code, 0) << body << ": " << r.err;
+    EXPECT_EQ(Run(std::string("check ") + body + "/demo.json").code, 0) << body;
+  }
+}
+
 TEST_F(Cli, DemoWritesFilesAUserCanOpen) {
   const Result r = Run("demo -o out");
   EXPECT_EQ(r.code, 0) << r.out << r.err;
