@@ -278,7 +278,7 @@ TEST_F(Cli, ADemoThatFailsWritesNothing) {
   // this body stands up but cannot squat to the demo's depth with its heels down
   const Result r = Run("demo -o out --body '" IMHAP_SOURCE_DIR "/examples/bodies/heavy-pelvis.json'");
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("squat: hip_height = 0.45 m"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("demo step 3: squat: hip_height = 0.416571 m cannot be balanced"), std::string::npos) << r.err;
   EXPECT_FALSE(Exists("out"));
 }
 
