@@ -147,15 +147,18 @@ TwoLinkSolution SolveTwoLink(const Vec2& root, const Vec2& target, double upper,
   const double reach_min = std::abs(upper - lower);
   out.reached = distance <= reach_max * (1.0 + 1e-12) && distance >= reach_min;
   const double clamped = std::clamp(distance, std::max(reach_min, 1e-9), reach_max);
-  // angle at the root between the root-target line and the upper link (law of cosines)
+  // angle at the root between the root-target line and the upper link (law of cosines), as its
+  // cosine and sine: the upper link is the line's direction turned by it
   const double cos_root = std::clamp(
       (upper * upper + clamped * clamped - lower * lower) / (2.0 * upper * clamped), -1.0, 1.0);
-  const double root_angle = std::acos(cos_root);
-  const double line_pitch = distance > 1e-12 ? PitchOfDownLink(d) : 0.0;
-  // a smaller pitch moves a down-pointing link toward +z
-  out.upper_pitch = middle_forward ? line_pitch - root_angle : line_pitch + root_angle;
-  out.middle = root + upper * Vec2(-std::sin(out.upper_pitch), -std::cos(out.upper_pitch));
-  const Vec2 end = root + (distance > 1e-12 ? d / distance : Vec2(0, -1)) * clamped;
+  const double sin_root = std::sqrt(std::max(0.0, 1.0 - cos_root * cos_root));
+  const Vec2 line = distance > 1e-12 ? Vec2(d / distance) : Vec2(0, -1);
+  // counter-clockwise in the (z, y) plane when middle_forward: ahead of a limb pointing down
+  const double s = middle_forward ? sin_root : -sin_root;
+  const Vec2 along(line.x() * cos_root - line.y() * s, line.x() * s + line.y() * cos_root);
+  out.upper_pitch = PitchOfDownLink(along);
+  out.middle = root + upper * along;
+  const Vec2 end = root + line * clamped;
   out.lower_pitch = PitchOfDownLink(end - out.middle);
   return out;
 }
