@@ -27,10 +27,17 @@ constexpr std::size_t kMaxKeptBuffers = 32;
 
 std::size_t& SizeOf(void* raw) { return *static_cast<std::size_t*>(raw); }
 
+// 0 before the thread's cache exists, 1 while it does, 2 after it was destroyed (at thread or
+// program exit, possibly before static clips are freed): trivially destructible, so it can be
+// read at any time
+thread_local int cache_state = 0;
+
 struct Kept {
   std::vector<void*> buffers;  // raw pointers (header first)
   std::size_t bytes = 0;
+  Kept() { cache_state = 1; }
   ~Kept() {
+    cache_state = 2;
     for (void* raw : buffers) ::operator delete(raw);
   }
 };
@@ -40,10 +47,12 @@ Kept& ThreadKept() {
   return kept;
 }
 
+bool CacheUsable() { return cache_state != 2; }
+
 }  // namespace
 
 void* RecyclingAllocate(std::size_t bytes) {
-  if (IMHAP_KEEP_BUFFERS && bytes >= kMinKept) {
+  if (IMHAP_KEEP_BUFFERS && bytes >= kMinKept && CacheUsable()) {
     Kept& kept = ThreadKept();
     // the smallest kept buffer that fits, if it is not more than twice too big
     auto best = kept.buffers.end();
@@ -67,7 +76,7 @@ void RecyclingFree(void* pointer) {
   if (pointer == nullptr) return;
   void* raw = static_cast<char*>(pointer) - kHeader;
   const std::size_t size = SizeOf(raw);
-  if (IMHAP_KEEP_BUFFERS && size >= kMinKept) {
+  if (IMHAP_KEEP_BUFFERS && size >= kMinKept && CacheUsable()) {
     Kept& kept = ThreadKept();
     if (kept.buffers.size() < kMaxKeptBuffers && kept.bytes + size <= kMaxKeptBytes) {
       kept.buffers.push_back(raw);
@@ -76,6 +85,14 @@ void RecyclingFree(void* pointer) {
     }
   }
   ::operator delete(raw);
+}
+
+void ReleaseRecycledBuffers() {
+  if (!CacheUsable() || cache_state == 0) return;
+  Kept& kept = ThreadKept();
+  for (void* raw : kept.buffers) ::operator delete(raw);
+  kept.buffers.clear();
+  kept.bytes = 0;
 }
 
 }  // namespace imhap::detail

@@ -91,6 +91,11 @@ Expected<Clip> Generate(const Skeleton& skeleton, const CrouchWalkParams& p, con
     // the half steps at both ends take a whole step's time: the hips ease in from rest (out to
     // rest) and reach the steps' constant speed where they meet them
     s.frames = FrameIntervals(step_time, options.fps);
+    if (s.frames < 2) {
+      return MakeError(ErrorCode::kOutOfRange, "crouch-walk: cadence = " + FormatNumber(p.cadence) + " steps/min at " +
+                                                   FormatNumber(options.fps) + " fps gives " + std::to_string(s.frames) +
+                                                   " frame interval a step; a step needs at least 2 (the foot must leave the floor)");
+    }
     s.keyframe = closing ? "squat" : "K";
     steps.push_back(s);
   }
@@ -139,7 +144,9 @@ Expected<Clip> Generate(const Skeleton& skeleton, const CrouchWalkParams& p, con
     if (mirror && si >= 2 && si + 1 < steps.size()) {
       const std::size_t first = clip.frames.size() - s.frames;
       for (int i = 0; i < s.frames; ++i) {
-        detail::MirrorFrame(clip.frames[first + i], S, s.frames / options.fps, &clip.frames.emplace_back());
+        // (both references taken after the new frame is in place: safe if the vector grows)
+        clip.frames.emplace_back();
+        detail::MirrorFrame(clip.frames[first + i], S, s.frames / options.fps, &clip.frames.back());
       }
       // the feet where this step leaves them: the swing foot down, the stance foot as planted
       feet[s.swing] = detail::FootFlat(foot, s.to);

@@ -8,6 +8,8 @@
 namespace imhap::detail {
 namespace {
 Vec2 ZY(const Vec3& v) { return Vec2(v.z(), v.y()); }
+// z-component of the cross product in the (z, y) plane: > 0 when b is counter-clockwise of a
+double Cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
 }  // namespace
 
 FootGeometry::FootGeometry(const Skeleton& sk) {
@@ -93,12 +95,27 @@ FootPose PlantOnPrint(const SagittalRig& rig, const FootGeometry& foot, double a
   *leg = SolveTwoLink(hip, flat.ankle, rig.thigh, rig.shank, true);
   if (leg->reached && leg->lower_pitch <= max_dorsiflexion) return flat;
   // heel off, the ankle held at the limit: ball, ankle and knee turn as one piece about the
-  // ball; the knee lies on the circle of the thigh's length about the hip
+  // ball; the knee lies on the circle of the thigh's length about the hip. Of the two places
+  // there, the one that turns the foot least continues the flat foot.
   const Vec2 knee_rest = -foot.ball + rig.shank * Vec2(std::sin(max_dorsiflexion), std::cos(max_dorsiflexion));
-  Vec2 knee;
-  if (IntersectCircles(ball, knee_rest.norm(), hip, rig.thigh, false, &knee)) {
-    const double pitch = PitchAngleOf(knee - ball) - PitchAngleOf(knee_rest);
-    if (pitch < 0.0) return flat;
+  Vec2 knees[2];
+  if (IntersectCircles(ball, knee_rest.norm(), hip, rig.thigh, false, &knees[0]) &&
+      IntersectCircles(ball, knee_rest.norm(), hip, rig.thigh, true, &knees[1])) {
+    double pitch = 1e9;
+    Vec2 knee = knees[0];
+    for (const Vec2& k : knees) {
+      double candidate = PitchAngleOf(k - ball) - PitchAngleOf(knee_rest);
+      candidate = std::remainder(candidate, 2.0 * kPi);
+      // the knee must bend forward (flexion >= 0: counter-clockwise of the hip-ankle line), not back
+      const Vec2 ankle = ball - RotatePitch(foot.ball, candidate);
+      if (Cross(ankle - hip, k - hip) < -1e-12) continue;
+      if (candidate >= -1e-12 && candidate < pitch) {
+        pitch = candidate;
+        knee = k;
+      }
+    }
+    if (pitch > 1e8) return flat;
+    pitch = std::max(pitch, 0.0);
     const FootPose rolled = FootOnBall(foot, ankle_z, pitch);
     leg->middle = knee;
     leg->upper_pitch = PitchOfDownLink(knee - hip);
@@ -112,7 +129,7 @@ FootPose PlantOnPrint(const SagittalRig& rig, const FootGeometry& foot, double a
   const Vec2 d = hip - ball;
   const double dist = d.norm();
   const double r = std::min(dist - rig.thigh, foot.ball.norm() + rig.shank);
-  knee = ball + r * d / dist;
+  const Vec2 knee = ball + r * d / dist;
   Vec2 ankle;
   IntersectCircles(ball, foot.ball.norm(), knee, rig.shank, true, &ankle);
   const double pitch = std::max(0.0, PitchAngleOf(ankle - ball) - PitchAngleOf(-foot.ball));
@@ -125,9 +142,24 @@ bool HoldAnkle(const SagittalRig& rig, const Vec2& pivot, const Vec2& pivot_offs
                double dorsiflexion, FootPose* pose, TwoLinkSolution* leg) {
   // the knee relative to the pivot with the foot flat and the ankle at the angle
   const Vec2 knee_rest = -pivot_offset + rig.shank * Vec2(std::sin(dorsiflexion), std::cos(dorsiflexion));
-  Vec2 knee;
-  if (!IntersectCircles(pivot, knee_rest.norm(), hip, rig.thigh, false, &knee)) return false;
-  const double pitch = PitchAngleOf(knee - pivot) - PitchAngleOf(knee_rest);
+  // of the two places for the knee, the one nearer the foot's planned pitch
+  Vec2 knees[2];
+  if (!IntersectCircles(pivot, knee_rest.norm(), hip, rig.thigh, false, &knees[0])) return false;
+  IntersectCircles(pivot, knee_rest.norm(), hip, rig.thigh, true, &knees[1]);
+  double pitch = 0.0, best = 1e300;
+  Vec2 knee = knees[0];
+
+  for (const Vec2& k : knees) {
+    const double candidate = pose->pitch + std::remainder(PitchAngleOf(k - pivot) - PitchAngleOf(knee_rest) - pose->pitch, 2.0 * kPi);
+    const Vec2 ankle = pivot - RotatePitch(pivot_offset, candidate);
+    if (Cross(ankle - hip, k - hip) < -1e-12) continue;  // a knee bent back
+    if (std::abs(candidate - pose->pitch) < best) {
+      best = std::abs(candidate - pose->pitch);
+      pitch = candidate;
+      knee = k;
+    }
+  }
+  if (best > 1e299) return false;
   const double toe_relative = pose->toe_pitch - pose->pitch;
   pose->pitch = pitch;
   pose->toe_pitch = pitch + toe_relative;

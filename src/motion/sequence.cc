@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include "imhap/core/format.h"
 
@@ -44,6 +45,10 @@ namespace {
 Expected<std::vector<Clip>> Parts(const Skeleton& skeleton, std::span<const SequenceStep> given, const GenerateOptions& options,
                                   const SequenceOptions& sequence_options, std::vector<std::string>* wheres) {
   if (given.empty()) return MakeError(ErrorCode::kInvalidArgument, "the sequence has no motions");
+  if (!std::isfinite(options.fps) || options.fps < kMinFps || options.fps > kMaxFps) {
+    return MakeError(ErrorCode::kOutOfRange, "fps = " + FormatNumber(options.fps) + " is outside [" + FormatNumber(kMinFps) +
+                                                 ", " + FormatNumber(kMaxFps) + "]");
+  }
   // resolve the motions, and the transitions to insert
   std::vector<SequenceStep> steps;
   std::vector<std::string> inserted_notes;  // per step: why it was inserted, or empty
@@ -66,10 +71,13 @@ Expected<std::vector<Clip>> Parts(const Skeleton& skeleton, std::span<const Sequ
                              (bridge.empty() ? "" : " (or let the sequence insert it: insert_transitions)"));
       }
       for (const MotionInfo* m : bridge) {
-        // it takes the posture the next step asks for (a squat the crouch walk's depth)
+        // a motion that goes from standing into a posture (squat, sit-down) takes the posture the
+        // next step asks for (a squat the crouch walk's depth); one that comes out of a posture
+        // (rise, stand-up) starts from the previous motion's, which it carries anyway
         std::vector<ParamSetting> posture;
         for (const ParamSetting& given_setting : step.settings) {
-          if (std::find(m->carried.begin(), m->carried.end(), given_setting.name) != m->carried.end()) {
+          if (m->start == Posture::kStanding &&
+              std::find(m->carried.begin(), m->carried.end(), given_setting.name) != m->carried.end()) {
             posture.push_back(given_setting);
           }
         }

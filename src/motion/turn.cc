@@ -19,7 +19,7 @@ constexpr std::string_view kFeet[] = {"left", "right"};
 constexpr ParamSpec kSpecs[] = {
     {"angle", ParamKind::kNumber, "deg", 90.0, -180.0, 180.0, "how far to turn: + to the left (toward +X), - to the right"},
     {"max_step_angle", ParamKind::kNumber, "deg", 45.0, 10.0, 60.0, "the most the feet turn in one pair of steps"},
-    {"step_height", ParamKind::kNumber, "m", 0.03, 0.0, 0.2, "how high a stepping foot lifts"},
+    {"step_height", ParamKind::kNumber, "m", 0.03, 0.01, 0.2, "how high a stepping foot lifts"},
     {"step_duration", ParamKind::kNumber, "s", 0.45, 0.15, 5.0, "one foot's step"},
     {"dip", ParamKind::kNumber, "m", 0.01, 0.0, 0.1, "how far the hips lower while turning (the knees bend a little)"},
     {"lead", ParamKind::kChoice, "", 0.0, 0.0, 2.0, "the foot that steps first; auto: the one on the side of the turn", kLeads},
@@ -81,6 +81,11 @@ Expected<Clip> GenerateTurn(const Skeleton& skeleton, const TurnParams& p, const
   const double fps = options.fps;
   const int settle = FrameIntervals(kSettle, fps);
   const int step_frames = FrameIntervals(p.step_duration, fps);
+  if (step_frames < 2 && parts > 0) {
+    return MakeError(ErrorCode::kOutOfRange, "turn: step_duration = " + FormatNumber(p.step_duration) + " s at " +
+                                                 FormatNumber(fps) + " fps gives " + std::to_string(step_frames) +
+                                                 " frame interval for a foot's step; it needs at least 2 (the foot must leave the floor)");
+  }
   const int total_frames = 2 * settle + int(steps.size()) * step_frames;
 
   Clip clip;
@@ -133,13 +138,22 @@ Expected<Clip> GenerateTurn(const Skeleton& skeleton, const TurnParams& p, const
     pose.rotations[Index(Joint::kHumanoidRoot)] = pelvis;
     std::uint32_t contacts = 0;
     for (int side = 0; side < 2; ++side) {
-      const double lift = side == moving ? p.step_height * std::sin(kPi * u) : 0.0;
+      const bool lifted = side == moving && u > 0.0 && u < 1.0;
+      const double lift = lifted ? p.step_height * std::sin(kPi * u) : 0.0;
       const Quat turn = YawRotation(foot_heading[side]);
       const Vec3 hip = pose.root_translation + pelvis * hip_offsets[side];
       const Side s = side == 0 ? Side::kLeft : Side::kRight;
       // a lifted foot hangs from its shank: its ball follows the lift, and where the ankle would
       // bend up beyond kLiftedDorsiflexion the heel rises (the foot tips down about the ball)
       const Vec3 ball = turn * Vec3(balls[side].x(), 0.0, balls[side].z()) + Vec3(0.0, balls[side].y() + lift, 0.0);
+      // (the limit is at least what the planted foot already has: the dip bends the ankles too)
+      double limit = kLiftedDorsiflexion;
+      if (lifted) {
+        const Vec3 planted = turn * Vec3(balls[side].x(), 0.0, balls[side].z()) + Vec3(0.0, balls[side].y(), 0.0) -
+                             turn * ball_offsets[side];
+        const LegIkResult down = SolveLegIk(skeleton, s, pelvis, hip, planted, turn);
+        limit = std::max(limit, AnatomicalAngleDegrees(AnkleJoint(s), down.ankle));
+      }
       double pitch = 0.0;
       LegIkResult leg;
       Quat foot;
@@ -148,12 +162,12 @@ Expected<Clip> GenerateTurn(const Skeleton& skeleton, const TurnParams& p, const
         const Vec3 ankle = ball - foot * ball_offsets[side];
         leg = SolveLegIk(skeleton, s, pelvis, hip, ankle, foot);
         const double dorsiflexion = AnatomicalAngleDegrees(AnkleJoint(s), leg.ankle);
-        if (lift <= 0.0 || iteration == 12 || dorsiflexion <= kLiftedDorsiflexion + 1e-9) break;
-        pitch += DegreesToRadians(dorsiflexion - kLiftedDorsiflexion);
+        if (!lifted || iteration == 12 || dorsiflexion <= limit + 1e-9) break;
+        pitch += DegreesToRadians(dorsiflexion - limit);
       }
       if (!leg.reached && failure.empty()) {
         failure = "the " + std::string(kFeet[side]) + " leg cannot reach its foot turned " +
-                  FormatFixed(RadiansToDegrees(foot_heading[side] - yaw), 1) + " deg against the pelvis with straight legs; raise dip (now " +
+                  FormatFixed(RadiansToDegrees(foot_heading[side] - yaw), 1) + " deg against the pelvis; raise dip (now " +
                   FormatNumber(p.dip) + " m: the knees must bend a little for the hips to turn over planted feet)";
       }
       pose.rotations[Index(Joint(Index(AnkleJoint(s)) + 1))] = PitchRotation(-pitch);  // toes level

@@ -8,6 +8,7 @@
 #include "imhap/core/curves.h"
 #include "imhap/core/format.h"
 #include "imhap/core/leg_ik.h"
+#include "imhap/core/rom.h"
 
 namespace imhap {
 namespace {
@@ -21,7 +22,7 @@ constexpr std::string_view kFeet[] = {"left", "right"};
 constexpr ParamSpec kSpecs[] = {
     {"steps", ParamKind::kInteger, "", 4, 1, 200, "steps forward (heel strikes); a closing step then brings the feet together"},
     {"step_length", ParamKind::kNumber, "m", 0.65, 0.05, 1.5, "heel print to the other foot's heel print (the base of the K2 triangle)"},
-    {"step_height", ParamKind::kNumber, "m", 0.08, 0.0, 0.5, "swing heel above its standing height at K1"},
+    {"step_height", ParamKind::kNumber, "m", 0.08, 0.02, 0.5, "swing heel above its standing height at K1"},
     {"forward_angle", ParamKind::kNumber, "deg", 8.0, 0.0, 45.0, "stance leg ahead of the vertical at K1 (heel-to-hip line)"},
     {"backward_angle", ParamKind::kNumber, "deg", 12.0, 0.0, 45.0, "front leg behind the vertical at K3 (heel-to-hip line)"},
     {"cadence", ParamKind::kNumber, "steps/min", 110.0, 20.0, 200.0, "steps per minute"},
@@ -379,8 +380,9 @@ Expected<Clip> Generate(const Skeleton& skeleton, const WalkParams& p, const Gen
     stop.swing.pitch0 = off.pitch;
     stop.swing.lift_off = true;
     stop.swing.heel1 = Vec2(g.HeelPrint(last).x(), heel_y + p.step_height);
-    // the hip slows down here, so the foot keeps pace with it from the start (linear, not easing in)
-    stop.swing.heel_easing = Easing::kLinear;
+    // the hip slows down here, so the foot may have to keep pace with it from the start: the
+    // easing search below turns the ease-in into a fast start where the leg needs it
+    stop.swing.heel_easing = Easing::kEaseIn;
     stop.end_keyframe = "K1";
     phases.push_back(stop);
     Phase close;
@@ -411,22 +413,31 @@ Expected<Clip> Generate(const Skeleton& skeleton, const WalkParams& p, const Gen
         ph.swing.ease_weight = known->second;
         continue;
       }
+      // from all of the easing, through none (linear), to its opposite (down to -1: a foot that
+      // should ease in starts fast instead)
       double weight = 1.0;
-      for (; weight > -0.05; weight -= 0.1) {
-        ph.swing.ease_weight = std::max(0.0, weight);
+      for (; weight > -1.05; weight -= 0.1) {
+        ph.swing.ease_weight = std::max(-1.0, weight);
         bool ok = true;
         for (int i = 1; i < ph.frames && ok; ++i) {
           const double u = double(i) / ph.frames;
           const Vec2 hip = g.HipOn(ph.stance_ankle, ph.angle0 + (ph.angle1 - ph.angle0) * Progress(ph.timing, u));
-          ok = (hip - SwingFoot(foot, ph.swing, u).ankle).norm() <= reach;
+          FootPose swung = SwingFoot(foot, ph.swing, u);
+          ok = (hip - swung.ankle).norm() <= reach;
+          if (ok) {
+            // and the ankle stays inside its range as the foot hangs from the shank
+            TwoLinkSolution leg;
+            KeepSwingAnkle(rig, foot, hip, &swung, &leg);
+            ok = leg.lower_pitch - swung.pitch <= DegreesToRadians(19.9);
+          }
         }
         if (ok) break;
       }
-      ph.swing.ease_weight = std::max(0.0, weight);
+      ph.swing.ease_weight = std::max(-1.0, weight);
       found.emplace_back(ph.name, ph.swing.ease_weight);
       if (ph.swing.ease_weight < 1.0) {
         record_notes.push_back(ph.name + ": the swing heel keeps " + FormatFixed(100.0 * ph.swing.ease_weight, 0) +
-                               " % of its easing, so that the leg reaches it while the hip moves on");
+                               " % of its easing (negative: the opposite), so that the leg reaches it while the hip moves on");
       }
     }
   }
@@ -488,13 +499,23 @@ Expected<Clip> Generate(const Skeleton& skeleton, const WalkParams& p, const Gen
     const int swing_side = 1 - ph.stance;
     if (mirror && pi >= 6 && pi + 2 < phases.size()) {
       for (int i = 1; i <= ph.frames; ++i) {
-        const ClipFrame& source = clip.frames[clip.frames.size() - step_frames];
-        detail::MirrorFrame(source, S, step_frames / fps, &clip.frames.emplace_back());
+        // (both references taken after the new frame is in place: safe if the vector grows)
+        const std::size_t source = clip.frames.size() - step_frames;
+        clip.frames.emplace_back();
+        detail::MirrorFrame(clip.frames[source], S, step_frames / fps, &clip.frames.back());
       }
       frame_index += ph.frames;
       time += ph.frames / fps;
       clip.keyframes.push_back({frame_index, ph.end_keyframe, 0});
       continue;
+    }
+    double roll_from = 0.0, roll_to = 0.0;  // the rear foot's pitch at K2 and at toe off (P3)
+    if (ph.other_mode == 1) {
+      TwoLinkSolution unused;
+      roll_from = detail::PlantOnPrint(rig, foot, ph.other_ankle, g.HipOn(ph.stance_ankle, ph.angle0), kHeelOffDorsiflexion,
+                                       &unused).pitch;
+      roll_to = detail::PlantOnPrint(rig, foot, ph.other_ankle, g.HipOn(ph.stance_ankle, ph.angle1), kHeelOffDorsiflexion,
+                                     &unused).pitch;
     }
     for (int i = pi == 0 ? 0 : 1; i <= ph.frames; ++i) {
       const double u = double(i) / ph.frames;
@@ -503,7 +524,11 @@ Expected<Clip> Generate(const Skeleton& skeleton, const WalkParams& p, const Gen
       TwoLinkSolution legs[2];
       feet[ph.stance] = g.Stance(ph.stance_ankle, angle, hip, &legs[ph.stance]);
       if (ph.other_mode == 1) {
-        feet[swing_side] = detail::PlantOnPrint(rig, foot, ph.other_ankle, hip, kHeelOffDorsiflexion, &legs[swing_side]);
+        // double support: the rear foot rolls over its toes from where the stance rule has it at
+        // K2 to where it has it at toe off, its pitch turning steadily in between (the rule itself
+        // turns the foot ever faster as the knee comes onto the line from the ball to the hip)
+        feet[swing_side] = detail::FootOnBall(foot, ph.other_ankle, roll_from + (roll_to - roll_from) * u);
+        legs[swing_side] = SolveTwoLink(hip, feet[swing_side].ankle, rig.thigh, rig.shank, true);
       } else {
         feet[swing_side] = SwingFoot(foot, ph.swing, u);
         KeepSwingAnkle(rig, foot, hip, &feet[swing_side], &legs[swing_side]);
@@ -530,7 +555,8 @@ Expected<Clip> Generate(const Skeleton& skeleton, const WalkParams& p, const Gen
         contacts |= detail::SiteContacts(side, feet[side]);
         if (failure.empty() && detail::ToeTipOf(foot, feet[side]).y() < -1e-6) {
           failure = "the " + std::string(kFeet[side]) + " toes go below the floor in " + ph.name +
-                    "; raise step_height (now " + FormatNumber(p.step_height) + " m)";
+                    " (step_height " + FormatNumber(p.step_height) + " m, step_length " + FormatNumber(S) +
+                    " m): a higher step_height or a shorter step_length lets them clear it";
         }
       }
       for (int side = 0; side < 2; ++side) {
@@ -578,8 +604,22 @@ Expected<Clip> Generate(const Skeleton& skeleton, const WalkParams& p, const Gen
         for (int side = 0; side < 2; ++side) {
           const Side leg_side = side == 0 ? Side::kLeft : Side::kRight;
           const Vec3 hip_world = pose.root_translation + pelvis * RestOffsetFromRoot(skeleton, Index(HipJoint(leg_side)));
-          const Vec3& ankle = ankles[side];
-          const LegIkResult leg = SolveLegIk(skeleton, leg_side, pelvis, hip_world, ankle, PitchRotation(feet[side].pitch));
+          LegIkResult leg = SolveLegIk(skeleton, leg_side, pelvis, hip_world, ankles[side], PitchRotation(feet[side].pitch));
+          // a swinging foot whose ankle the lowered, turned pelvis bends up beyond its range tips
+          // down about its heel (planted feet never move)
+          if (feet[side].contacts == 0) {
+            const Vec3 heel_offset(0.0, foot.heel.y(), foot.heel.x());
+            for (int iteration = 0; iteration < 4; ++iteration) {
+              const double excess = AnatomicalAngleDegrees(AnkleJoint(leg_side), leg.ankle) - 19.5;
+              if (excess <= 0.0) break;
+              const Vec3 heel = ankles[side] + PitchRotation(feet[side].pitch) * heel_offset;
+              const double turn = DegreesToRadians(excess);
+              feet[side].pitch += turn;
+              feet[side].toe_pitch += turn;
+              ankles[side] = heel - PitchRotation(feet[side].pitch) * heel_offset;
+              leg = SolveLegIk(skeleton, leg_side, pelvis, hip_world, ankles[side], PitchRotation(feet[side].pitch));
+            }
+          }
           if (!leg.reached && failure.empty()) {
             failure = "with pelvic_rotation " + FormatNumber(p.pelvic_rotation) + " deg, pelvic_list " +
                       FormatNumber(p.pelvic_list) + " deg and lateral_sway " + FormatNumber(p.lateral_sway) + " m the " +

@@ -90,10 +90,14 @@ TEST(RecyclingAllocator, HandsFreedFrameBuffersOutAgain) {
 #if !defined(__SANITIZE_ADDRESS__)
   EXPECT_EQ(static_cast<const void*>(b.data()), first);
 #endif
-  // a much smaller request does not take a big buffer, and small ones are never kept
+  // a request under half the kept buffer's size does not take it
+  const void* second = b.data();
+  b = {};
   std::vector<ClipFrame, RecyclingAllocator<ClipFrame>> c;
-  c.reserve(3);
-  EXPECT_NE(static_cast<const void*>(c.data()), first);
+  c.reserve(frames / 3);  // about 130 KB: kept buffers start at 64 KB
+  EXPECT_NE(static_cast<const void*>(c.data()), second);
+  c = {};
+  detail::ReleaseRecycledBuffers();
 }
 
 }  // namespace

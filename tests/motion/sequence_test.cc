@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "fixture.h"
 #include "imhap/motion/squat.h"
 #include "imhap/motion/stand_up.h"
@@ -143,8 +145,8 @@ TEST(Sequence, TheFig15ChainIsPlacedOnTheFloorAndJoinsSmoothly) {
     for (std::size_t m = 1; m < clip->motions.size(); ++m) joins.push_back(clip->motions[m].first_frame);
     for (const Keyframe& k : clip->keyframes) keys.push_back(k.frame);
     const VelocityJumps jumps = Jumps(*clip, joins, keys);
-    EXPECT_LE(jumps.at, jumps.elsewhere) << name;
-    EXPECT_GT(jumps.elsewhere, 0.0);
+    EXPECT_LE(jumps.at, 0.25 * jumps.elsewhere) << name;
+    EXPECT_LT(jumps.at, 0.01) << name;  // m per frame per frame at 60 fps
   }
 }
 
@@ -202,6 +204,30 @@ TEST(Sequence, PartsArePlacedAndTimedBeforeTheyAreJoined) {
   EXPECT_EQ(joined->frames.size(),
             (*parts)[0].frames.size() + (*parts)[1].frames.size() + (*parts)[2].frames.size() - 2);
   EXPECT_EQ(joined->frames.back().model.joint_positions[0], parts->back().frames.back().model.joint_positions[0]);
+}
+
+TEST(Sequence, AnInsertedRiseStartsAtTheDepthBeforeIt) {
+  const Skeleton sk = test::PresetSkeleton("adult-male");
+  SequenceOptions insert;
+  insert.insert_transitions = true;
+  const std::vector<SequenceStep> steps = {{"crouch-walk", {{"steps", "2"}, {"hip_height", "0.55"}}, "a"},
+                                           {"squat", {{"hip_height", "0.7"}}, "b"}};
+  auto clip = GenerateSequence(sk, steps, kOptions, insert);
+  ASSERT_TRUE(clip) << clip.error().message;
+  ASSERT_EQ(clip->motions.size(), 3u);
+  EXPECT_EQ(clip->motions[1].motion, "rise");
+  EXPECT_NEAR(clip->motions[1].parameters[0].value, 0.55, 1e-12);
+  test::ExpectValidClip(*clip, "inserted rise");
+}
+
+TEST(Sequence, RejectsABadFrameRate) {
+  const Skeleton sk = test::PresetSkeleton("adult-male");
+  const std::vector<SequenceStep> steps = {{"walk", {}, "a"}};
+  for (double fps : {0.0, 1e9, std::nan("")}) {
+    auto clip = GenerateSequence(sk, steps, GenerateOptions{fps});
+    ASSERT_FALSE(clip) << fps;
+    EXPECT_NE(clip.error().message.find("is outside [1, 1000]"), std::string::npos) << clip.error().message;
+  }
 }
 
 TEST(Sequence, InsertsTheMissingTransitionsWhenAsked) {

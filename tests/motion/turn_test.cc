@@ -26,7 +26,7 @@ TEST(Turn, EndsStandingOnTheSpotTurnedByTheAngle) {
       TurnParams p;
       p.angle = Uniform(rng, -180, 180);
       p.max_step_angle = Uniform(rng, 25, 50);
-      p.step_height = Uniform(rng, 0.0, 0.03) * sk.stature / 1.75;
+      p.step_height = Uniform(rng, 0.01, 0.03);
       p.step_duration = Uniform(rng, 0.3, 0.8);
       p.lead = int(Uniform(rng, 0, 2.99));
       const std::string label = name + " angle " + std::to_string(p.angle);

@@ -202,12 +202,19 @@ TEST(Walk, NaturalDetailMovesThePelvisNotTheFeet) {
     double widest_sway = 0.0, widest_yaw = 0.0, widest_roll = 0.0;
     for (std::size_t i = 0; i < plain->frames.size(); ++i) {
       const ClipFrame &a = plain->frames[i], &b = natural->frames[i];
-      // the feet are where the paper puts them: ankles and foot sites to 1e-9 m
-      for (Joint j : {Joint::kLTalocrural, Joint::kRTalocrural, Joint::kLMetatarsophalangeal, Joint::kRMetatarsophalangeal}) {
-        EXPECT_NEAR((a.model.joint_positions[Index(j)] - b.model.joint_positions[Index(j)]).norm(), 0.0, 1e-9) << name << " " << i;
-      }
-      for (Site s : {Site::kLHeel, Site::kRHeel, Site::kLToeTip, Site::kRToeTip}) {
-        EXPECT_NEAR((a.model.site_positions[Index(s)] - b.model.site_positions[Index(s)]).norm(), 0.0, 1e-9) << name << " " << i;
+      // planted feet are where the paper puts them: ankles and foot sites to 1e-9 m (a swinging
+      // foot may tip a little further down to keep its ankle in range)
+      for (int side = 0; side < 2; ++side) {
+        const std::uint32_t bits = side == 0 ? ContactBit(Site::kLHeel) | ContactBit(Site::kLToeTip)
+                                             : ContactBit(Site::kRHeel) | ContactBit(Site::kRToeTip);
+        if ((a.contacts & bits) == 0) continue;
+        for (Joint j : {side == 0 ? Joint::kLTalocrural : Joint::kRTalocrural,
+                        side == 0 ? Joint::kLMetatarsophalangeal : Joint::kRMetatarsophalangeal}) {
+          EXPECT_NEAR((a.model.joint_positions[Index(j)] - b.model.joint_positions[Index(j)]).norm(), 0.0, 1e-9) << name << " " << i;
+        }
+        for (Site s : {side == 0 ? Site::kLHeel : Site::kRHeel, side == 0 ? Site::kLToeTip : Site::kRToeTip}) {
+          EXPECT_NEAR((a.model.site_positions[Index(s)] - b.model.site_positions[Index(s)]).norm(), 0.0, 1e-9) << name << " " << i;
+        }
       }
       EXPECT_EQ(a.contacts, b.contacts);
       const Vec3 hips = 0.5 * (b.model.joint_positions[Index(Joint::kLHip)] + b.model.joint_positions[Index(Joint::kRHip)]);
@@ -266,6 +273,35 @@ TEST(Walk, RejectsImpossibleStepsNamingTheRange) {
   EXPECT_TRUE(GenerateWalk(sk, p, kOptions)) << hi;
   p.step_length = hi + 0.02;
   EXPECT_FALSE(GenerateWalk(sk, p, kOptions)) << hi;
+}
+
+TEST(Walk, MirroredStepsEqualComputedOnes) {
+  // later steps are step 2 mirrored: a body 1 mg off mirror symmetry has every step computed,
+  // and the two walks agree to within what that milligram moves
+  const Skeleton even = PresetSkeleton("adult-male");
+  BodyDescription body = *MakePresetBody("adult-male");
+  ASSERT_TRUE(SetBodyValue(&body, "l_hand.mass", body.segments[Index(Joint::kLRadiocarpal)].mass + 1e-6));
+  const Skeleton odd = *BuildSkeleton(body);
+  for (int lead : {0, 1}) {
+    for (int steps : {5, 6}) {
+      WalkParams p;
+      p.steps = steps;
+      p.lead = lead;
+      p.arm_swing = 10;
+      auto a = GenerateWalk(even, p, kOptions), b = GenerateWalk(odd, p, kOptions);
+      ASSERT_TRUE(a && b);
+      ASSERT_EQ(a->frames.size(), b->frames.size());
+      for (std::size_t i = 0; i < a->frames.size(); ++i) {
+        EXPECT_EQ(a->frames[i].contacts, b->frames[i].contacts) << i;
+        EXPECT_EQ(a->frames[i].phase, b->frames[i].phase) << i;
+        EXPECT_NEAR(a->frames[i].time, b->frames[i].time, 1e-12);
+        for (int j = 0; j < kJointCount; ++j) {
+          EXPECT_NEAR((a->frames[i].model.joint_positions[j] - b->frames[i].model.joint_positions[j]).norm(), 0.0, 1e-9)
+              << "frame " << i << " " << kJointNames[j];
+        }
+      }
+    }
+  }
 }
 
 TEST(Walk, IsDeterministic) {

@@ -5,7 +5,9 @@
 // the first time it is written, and on virtual machines that dominated generation time (several
 // times the cost of computing the frames). This allocator keeps up to 64 MB of freed buffers per
 // thread and hands them out again, so a program that regenerates clips writes into memory it
-// already has. Under AddressSanitizer buffers are not kept (so use-after-free is still caught).
+// already has (detail::ReleaseRecycledBuffers gives them back). Buffers freed after the thread's
+// cache is gone (static clips at program exit) go straight back to the system. Under
+// AddressSanitizer buffers are not kept (so use-after-free is still caught).
 #pragma once
 
 #include <cstddef>
@@ -14,6 +16,8 @@ namespace imhap {
 namespace detail {
 void* RecyclingAllocate(std::size_t bytes);
 void RecyclingFree(void* pointer);
+// Frees the calling thread's kept buffers (a long-running program that is done with clips).
+void ReleaseRecycledBuffers();
 }  // namespace detail
 
 template <class T>
