@@ -74,7 +74,7 @@ TEST(Clip, AppendRejectsAJump) {
 
 TEST(RecyclingAllocator, HandsFreedFrameBuffersOutAgain) {
   const std::size_t frames = 200;  // about 400 KB
-  const void* first = nullptr;
+  [[maybe_unused]] const void* first = nullptr;  // compared only where buffers are kept (not under ASan)
   {
     std::vector<ClipFrame, RecyclingAllocator<ClipFrame>> a;
     a.reserve(frames);
