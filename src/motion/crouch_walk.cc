@@ -189,6 +189,7 @@ Expected<Clip> Generate(const Skeleton& skeleton, const CrouchWalkParams& p, con
       tracks.push_back(std::move(t));
       known = tracks.end() - 1;
     }
+    const int phase_id = s.phase == "start" ? 0 : s.phase == "step" ? 1 : 2;
     for (int i = 1; i <= s.frames; ++i) {
       const double u = double(i) / s.frames;
       const Vec2 hip = known->hip[i] + Vec2(s.hip_from, 0.0);
@@ -247,7 +248,7 @@ Expected<Clip> Generate(const Skeleton& skeleton, const CrouchWalkParams& p, con
       frame.com = SagittalForwardKinematics(skeleton, sagittal, 0.0, 0.0, &frame.pose, &frame.model);
       frame.time = time + i / options.fps;
       frame.contacts = contacts;
-      frame.phase = s.phase == "start" ? 0 : s.phase == "step" ? 1 : 2;
+      frame.phase = phase_id;
       // range of motion, at every frame computed (the mirrored steps repeat them)
       if (rom_failure.empty()) {
         if (auto violation = detail::RomViolationOf(sagittal)) {
@@ -271,32 +272,24 @@ Expected<Clip> Generate(const Skeleton& skeleton, const CrouchWalkParams& p, con
 std::string StepLengthRange(const Skeleton& skeleton, CrouchWalkParams p, const GenerateOptions& options) {
   p.steps = 2;
   const double step_length = p.step_length;
-  double lo = -1.0, hi = -1.0;
-  bool gaps = false;
-  for (double s = 0.05; s <= 1.2 + 1e-9; s += 0.01) {
+  const detail::ScannedRange r = detail::ScanRange(0.05, 1.2, 0.01, [&](double s) {
     p.step_length = s;
-    if (!Generate(skeleton, p, options)) continue;
-    if (lo < 0.0) lo = s;
-    gaps |= hi >= 0.0 && s - hi > 0.0101;
-    hi = s;
-  }
-  if (lo < 0.0) {
+    return bool(Generate(skeleton, p, options));
+  });
+  if (r.lo < 0.0) {
     // then say which depths work with this step length
     p.step_length = step_length;
     const double standing = SagittalRig(skeleton).hip_standing_height;
-    double h_lo = -1.0, h_hi = -1.0;
-    for (double h = 0.10; h < standing - 0.01; h += 0.01) {
-      p.hip_height = h;
-      if (!Generate(skeleton, p, options)) continue;
-      if (h_lo < 0.0) h_lo = h;
-      h_hi = h;
-    }
-    if (h_lo < 0.0) return "no step_length works at this hip_height, and no hip_height with this step_length";
+    const detail::ScannedRange h = detail::ScanRange(0.10, standing - 0.01 - 1e-6, 0.01, [&](double height) {
+      p.hip_height = height;
+      return bool(Generate(skeleton, p, options));
+    });
+    if (h.lo < 0.0) return "no step_length works at this hip_height, and no hip_height with this step_length";
     return "no step_length works at this hip_height; with step_length " + FormatNumber(step_length) +
-           " m hip_height works between " + FormatFixed(h_lo, 2) + " and " + FormatFixed(h_hi, 2) + " m";
+           " m hip_height works between " + FormatFixed(h.lo, 2) + " and " + FormatFixed(h.hi, 2) + " m";
   }
-  return std::string("at this hip_height step_length ") + (gaps ? "works at some lengths between [" : "works within [") +
-         FormatFixed(lo, 2) + ", " + FormatFixed(hi, 2) + "] m with the other parameters as given";
+  return std::string("at this hip_height step_length ") + (r.gaps ? "works at some lengths between [" : "works within [") +
+         FormatFixed(r.lo, 2) + ", " + FormatFixed(r.hi, 2) + "] m with the other parameters as given";
 }
 
 }  // namespace

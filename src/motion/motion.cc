@@ -90,18 +90,25 @@ const MotionInfo* FindMotion(std::string_view name) {
   return nullptr;
 }
 
-Expected<Clip> GenerateMotion(std::string_view name, const Skeleton& skeleton,
-                              std::span<const ParamSetting> settings, const GenerateOptions& options) {
-  const MotionInfo* motion = FindMotion(name);
-  if (motion == nullptr) {
-    std::string names;
-    for (const MotionInfo& m : kMotions) names += (names.empty() ? "" : ", ") + std::string(m.name);
-    return MakeError(ErrorCode::kNotFound, "unknown motion '" + std::string(name) + "' (motions: " + names + ")");
-  }
+Error UnknownMotion(std::string_view name) {
+  std::string names;
+  for (const MotionInfo& m : kMotions) names += (names.empty() ? "" : ", ") + std::string(m.name);
+  return MakeError(ErrorCode::kNotFound, "unknown motion '" + std::string(name) + "' (motions: " + names + ")");
+}
+
+Status CheckFps(const GenerateOptions& options) {
   if (!std::isfinite(options.fps) || options.fps < kMinFps || options.fps > kMaxFps) {
     return MakeError(ErrorCode::kOutOfRange, "fps = " + FormatNumber(options.fps) + " is outside [" +
                                                  FormatNumber(kMinFps) + ", " + FormatNumber(kMaxFps) + "]");
   }
+  return Status::Ok();
+}
+
+Expected<Clip> GenerateMotion(std::string_view name, const Skeleton& skeleton,
+                              std::span<const ParamSetting> settings, const GenerateOptions& options) {
+  const MotionInfo* motion = FindMotion(name);
+  if (motion == nullptr) return UnknownMotion(name);
+  if (Status fps = CheckFps(options); !fps) return fps.error();
   auto values = ResolveParams(motion->name, motion->params, settings);
   if (!values) return values.error();
   return motion->generate(skeleton, *values, options);

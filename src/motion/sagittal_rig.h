@@ -130,6 +130,27 @@ double SolveIncreasing(F&& f, double lo, double hi, double target) {
   return x;
 }
 
+// The values from `from` in steps of `step` (below `to`) for which works(value) holds, for
+// messages naming a parameter's working range: the first and last that work, and whether some
+// in between do not. lo < 0 when none works.
+struct ScannedRange {
+  double lo = -1.0, hi = -1.0;
+  bool gaps = false;
+};
+template <class F>
+ScannedRange ScanRange(double from, double to, double step, F&& works) {
+  ScannedRange r;
+  for (int i = 0;; ++i) {
+    const double v = from + i * step;
+    if (v > to + 1e-9) break;
+    if (!works(v)) continue;
+    if (r.lo < 0.0) r.lo = v;
+    r.gaps |= r.hi >= 0.0 && v - r.hi > 1.01 * step;
+    r.hi = v;
+  }
+  return r;
+}
+
 }  // namespace imhap::detail
 
 namespace imhap {

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 
 #include "imhap/core/format.h"
 
@@ -33,33 +32,23 @@ bool Sets(const SequenceStep& step, std::string_view name) {
   return std::any_of(step.settings.begin(), step.settings.end(), [&](const ParamSetting& s) { return s.name == name; });
 }
 
-[[maybe_unused]] bool HasParam(const MotionInfo& motion, std::string_view name) {
-  return std::any_of(motion.params.begin(), motion.params.end(), [&](const ParamSpec& s) { return s.name == name; });
+const ParamSpec* FindParam(const MotionInfo& motion, std::string_view name) {
+  auto it = std::find_if(motion.params.begin(), motion.params.end(), [&](const ParamSpec& s) { return s.name == name; });
+  return it == motion.params.end() ? nullptr : &*it;
 }
-
-}  // namespace
-
-namespace {
 
 // the parts, and where each comes from (for messages)
 Expected<std::vector<Clip>> Parts(const Skeleton& skeleton, std::span<const SequenceStep> given, const GenerateOptions& options,
                                   const SequenceOptions& sequence_options, std::vector<std::string>* wheres) {
   if (given.empty()) return MakeError(ErrorCode::kInvalidArgument, "the sequence has no motions");
-  if (!std::isfinite(options.fps) || options.fps < kMinFps || options.fps > kMaxFps) {
-    return MakeError(ErrorCode::kOutOfRange, "fps = " + FormatNumber(options.fps) + " is outside [" + FormatNumber(kMinFps) +
-                                                 ", " + FormatNumber(kMaxFps) + "]");
-  }
+  if (Status fps = CheckFps(options); !fps) return fps.error();
   // resolve the motions, and the transitions to insert
   std::vector<SequenceStep> steps;
   std::vector<std::string> inserted_notes;  // per step: why it was inserted, or empty
   const MotionInfo* previous = nullptr;
   for (const SequenceStep& step : given) {
     const MotionInfo* motion = FindMotion(step.motion);
-    if (motion == nullptr) {
-      std::string names;
-      for (const MotionInfo& m : Motions()) names += (names.empty() ? "" : ", ") + std::string(m.name);
-      return MakeError(ErrorCode::kNotFound, step.where + ": unknown motion '" + step.motion + "' (motions: " + names + ")");
-    }
+    if (motion == nullptr) return MakeError(ErrorCode::kNotFound, step.where + ": " + UnknownMotion(step.motion).message);
     if (previous != nullptr && previous->end != motion->start) {
       const std::vector<const MotionInfo*> bridge = Bridge(previous->end, motion->start);
       const std::string between = "'" + step.motion + "' starts " + std::string(PostureName(motion->start)) + " but '" +
@@ -109,12 +98,12 @@ Expected<std::vector<Clip>> Parts(const Skeleton& skeleton, std::span<const Sequ
     }
     // the foot the previous stepping motion left free leads, unless the motion picks its own
     // ("auto": a turn leads with the foot on the side it turns to)
-    auto lead = std::find_if(motion->params.begin(), motion->params.end(), [](const ParamSpec& s) { return s.name == "lead"; });
-    if (lead != motion->params.end() && !Sets(step, "lead") && !next_lead.empty() &&
+    const ParamSpec* lead = FindParam(*motion, "lead");
+    if (lead != nullptr && !Sets(step, "lead") && !next_lead.empty() &&
         (lead->choices.empty() || lead->choices[std::size_t(lead->default_value)] != "auto")) {
       settings.push_back({"lead", next_lead});
     }
-    if (HasParam(*motion, "easing") && !Sets(step, "easing")) settings.push_back({"easing", "ease-in-out"});
+    if (FindParam(*motion, "easing") != nullptr && !Sets(step, "easing")) settings.push_back({"easing", "ease-in-out"});
     settings.insert(settings.end(), step.settings.begin(), step.settings.end());
     auto values = ResolveParams(motion->name, motion->params, settings);
     if (!values) return MakeError(values.error().code, step.where + ": " + values.error().message);

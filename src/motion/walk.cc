@@ -208,18 +208,13 @@ Expected<Clip> Generate(const Skeleton& skeleton, const WalkParams& p, const Gen
 std::string StepLengthRange(const Skeleton& skeleton, WalkParams p, const GenerateOptions& options) {
   p.steps = std::min(p.steps, 2);  // two steps hold every kind of phase
   const double top = 2.0 * WalkLegLength(skeleton) * std::sin(DegreesToRadians(60.0));
-  double lo = -1.0, hi = -1.0;
-  bool gaps = false;
-  for (double s = 0.05; s < top; s += 0.01) {
+  const detail::ScannedRange r = detail::ScanRange(0.05, top - 1e-6, 0.01, [&](double s) {
     p.step_length = s;
-    if (!Generate(skeleton, p, options)) continue;
-    if (lo < 0.0) lo = s;
-    gaps |= hi >= 0.0 && s - hi > 0.0101;
-    hi = s;
-  }
-  if (lo < 0.0) return "no step_length works for this body with the other parameters as given";
-  return std::string("for this body step_length ") + (gaps ? "works at some lengths between [" : "works within [") +
-         FormatFixed(lo, 2) + ", " + FormatFixed(hi, 2) + "] m with the other parameters as given";
+    return bool(Generate(skeleton, p, options));
+  });
+  if (r.lo < 0.0) return "no step_length works for this body with the other parameters as given";
+  return std::string("for this body step_length ") + (r.gaps ? "works at some lengths between [" : "works within [") +
+         FormatFixed(r.lo, 2) + ", " + FormatFixed(r.hi, 2) + "] m with the other parameters as given";
 }
 
 }  // namespace

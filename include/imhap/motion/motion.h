@@ -41,6 +41,12 @@ std::span<const MotionInfo> Motions();
 // nullptr when unknown.
 const MotionInfo* FindMotion(std::string_view name);
 
+// The error for an unknown motion, listing the known ones.
+Error UnknownMotion(std::string_view name);
+
+// Fails when options.fps is outside [kMinFps, kMaxFps] (or not a number).
+Status CheckFps(const GenerateOptions& options);
+
 // Looks up `name`, resolves `settings` against its specs and generates the clip. Fails on an
 // unknown motion (listing the known ones), a bad setting, a bad fps, or impossible geometry.
 Expected<Clip> GenerateMotion(std::string_view name, const Skeleton& skeleton,
