@@ -44,7 +44,8 @@ add_library(imhap_core
   src/core/body.cc src/core/clip.cc src/core/curves.cc src/core/format.cc src/core/kinematics.cc
   src/core/leg_ik.cc src/core/quality.cc src/core/recycling_allocator.cc src/core/rom.cc src/core/skeleton.cc
   src/motion/motion.cc src/motion/params.cc src/motion/gait.cc src/motion/sagittal_rig.cc src/motion/sequence.cc src/motion/squat.cc
-  src/motion/stand_up.cc src/motion/walk.cc src/motion/crouch_walk.cc src/motion/turn.cc)
+  src/motion/stand_up.cc src/motion/walk.cc src/motion/crouch_walk.cc src/motion/turn.cc
+  src/scene/scene.cc src/scene/collision.cc src/scene/random_scene.cc src/plan/planner.cc)
 add_library(imhap::core ALIAS imhap_core)
 target_include_directories(imhap_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
@@ -53,7 +54,7 @@ set_target_properties(imhap_core PROPERTIES EXPORT_NAME core POSITION_INDEPENDEN
 
 # imhap::io — file formats (JSON clip, body files, BVH)
 add_library(imhap_io src/io/atomic_file.cc src/io/body_json.cc src/io/bvh.cc src/io/clip_json.cc
-  src/io/sequence_json.cc)
+  src/io/sequence_json.cc src/io/scene_json.cc src/io/plan_json.cc)
 add_library(imhap::io ALIAS imhap_io)
 target_link_libraries(imhap_io PUBLIC imhap_core PRIVATE nlohmann_json::nlohmann_json fmt::fmt $<BUILD_INTERFACE:imhap_warnings>)
 set_target_properties(imhap_io PROPERTIES EXPORT_NAME io POSITION_INDEPENDENT_CODE ON)

@@ -1,4 +1,5 @@
-// The imhap command: list bodies and motions, generate clips, check them, run the demo.
+// The imhap command: list bodies and motions, generate clips, plan them through scenes, check
+// them, run the demo.
 //
 // Exit codes: 0 success, 1 a quality check failed (imhap check), 2 bad input or a failed write.
 
@@ -22,9 +23,14 @@
 #include "imhap/io/body_json.h"
 #include "imhap/io/bvh.h"
 #include "imhap/io/clip_json.h"
+#include "imhap/io/plan_json.h"
+#include "imhap/io/scene_json.h"
 #include "imhap/io/sequence_json.h"
 #include "imhap/motion/motion.h"
 #include "imhap/motion/sequence.h"
+#include "imhap/plan/planner.h"
+#include "imhap/scene/collision.h"
+#include "imhap/scene/random_scene.h"
 
 namespace {
 
@@ -277,16 +283,135 @@ Json ReportJson(const std::string& file, const QualityReport& r, const QualityTh
   return j;
 }
 
-int RunCheck(const std::string& file, const QualityThresholds& thresholds) {
-  if (Status valid = ValidateThresholds(thresholds); !valid) return Fail(valid.error().message);
+Json CollisionJson(const std::string& scene_file, const CollisionReport& r, double margin) {
+  Json j;
+  j["scene"] = scene_file;
+  j["min_distance_m"] = std::isfinite(r.min_distance) ? Json(r.min_distance) : Json(nullptr);
+  j["frame"] = r.frame;
+  j["segment"] = r.segment;
+  j["object"] = r.object;
+  j["margin_m"] = margin;
+  j["frames_below_margin"] = r.frames_below_margin;
+  j["first_frame_below_margin"] = r.first_frame_below_margin;
+  return j;
+}
+
+struct CheckArgs {
+  std::string file;
+  std::string scene;
+  std::optional<double> margin;
+  QualityThresholds thresholds;
+};
+
+int RunCheck(const CheckArgs& args) {
+  const std::string& file = args.file;
+  if (Status valid = ValidateThresholds(args.thresholds); !valid) return Fail(valid.error().message);
   if (!EndsWith(file, ".json")) return Fail(file + ": check reads imhap JSON clips (.json)");
+  if (args.margin && !(*args.margin >= 0.0 && *args.margin <= 0.5)) {
+    return Fail("--margin " + FormatNumber(*args.margin) + ": expected [0, 0.5] m");
+  }
+  std::optional<Scene> scene;
+  if (!args.scene.empty()) {
+    auto loaded = LoadSceneFile(args.scene);
+    if (!loaded) return Fail(loaded.error().message);
+    scene = std::move(*loaded);
+  } else if (args.margin) {
+    return Fail("--margin needs --scene (the obstacles to keep it from)");
+  }
   auto text = ReadFile(file);
   if (!text) return Fail(text.error().message);
   auto clip = ClipFromJson(*text, file);
   if (!clip) return Fail(clip.error().message);
-  const QualityReport report = CheckClip(*clip, thresholds);
-  std::printf("%s\n", ReportJson(file, report, thresholds).dump(2).c_str());
-  return report.passed() ? 0 : kExitCheckFailed;
+  const QualityReport report = CheckClip(*clip, args.thresholds);
+  Json j = ReportJson(file, report, args.thresholds);
+  bool passed = report.passed();
+  if (scene) {
+    // every frame's body capsules against the scene's obstacles and chairs
+    const double margin = args.margin.value_or(scene->margin);
+    const std::vector<CollisionObject> objects = SceneCollisionObjects(*scene, *clip);
+    const CollisionReport collisions = CheckClipCollisions(*clip, objects, margin);
+    j["collisions"] = CollisionJson(args.scene, collisions, margin);
+    if (collisions.frames_below_margin > 0) {
+      passed = false;
+      j["passed"] = false;
+      j["failures"].push_back("collision: " + FormatNumber(collisions.min_distance) + " m between " + collisions.segment +
+                              " and '" + collisions.object + "' at frame " + std::to_string(collisions.frame) +
+                              " (margin " + FormatNumber(margin) + " m)");
+    }
+  }
+  std::printf("%s\n", j.dump(2).c_str());
+  return passed ? 0 : kExitCheckFailed;
+}
+
+// --- plan -----------------------------------------------------------------------------------
+struct PlanArgs {
+  std::string scene;
+  std::optional<std::uint64_t> random_seed;
+  std::string scene_out;
+  std::vector<std::string> outputs;
+  std::string plan_out;
+  std::optional<double> fps;
+  std::string bvh_units = "cm";
+  BodyOptions body;
+  bool body_given = false;
+};
+
+int RunPlan(const PlanArgs& args) {
+  auto units = ParseBvhUnits(args.bvh_units);
+  if (!units) return Fail(units.error().message);
+  for (const std::string& output : args.outputs) {
+    if (auto format = FormatOf(output); !format) return Fail(format.error().message);
+  }
+  if (!args.plan_out.empty() && !EndsWith(args.plan_out, ".json")) {
+    return Fail("--plan-out " + args.plan_out + ": the plan is written as JSON (.json)");
+  }
+  if (args.scene.empty() == !args.random_seed) return Fail("plan takes a scene file or --random SEED (one of them)");
+  Scene scene;
+  if (args.random_seed) {
+    scene = MakeRandomScene(RandomSceneOptions{}, *args.random_seed);
+    if (args.body_given) scene.body = args.body.body;
+  } else {
+    auto loaded = LoadSceneFile(args.scene);
+    if (!loaded) return Fail(loaded.error().message);
+    scene = std::move(*loaded);
+  }
+  if (args.fps) scene.fps = *args.fps;
+  BodyOptions body = args.body;
+  if (!args.body_given) body.body = scene.body;
+  auto skeleton = ResolveBody(body, {}, args.body_given ? std::nullopt : scene.inline_body);
+  if (!skeleton) return Fail(skeleton.error().message);
+  const auto start = std::chrono::steady_clock::now();
+  auto plan = PlanScene(scene, *skeleton);
+  const double micros = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+  if (!plan) return Fail(plan.error().message);
+  // nothing is written unless the whole plan worked
+  for (const std::string& output : args.outputs) {
+    if (Status written = WriteClip(plan->clip, output, *units); !written) return Fail(written.error().message);
+  }
+  if (!args.plan_out.empty()) {
+    if (Status written = WriteFileAtomically(args.plan_out, PlanToJson(*plan, scene.source)); !written) {
+      return Fail(written.error().message);
+    }
+  }
+  if (!args.scene_out.empty()) {
+    if (Status written = WriteFileAtomically(args.scene_out, SceneToJson(scene)); !written) return Fail(written.error().message);
+  }
+  std::printf("planned %s: %zu motions, %zu frames, %.3f s at %g fps, path %.2f m, planned and generated in %.0f us\n",
+              scene.source.c_str(), plan->motions.size(), plan->clip.frames.size(), plan->clip.duration(), plan->clip.fps,
+              plan->path_length, micros);
+  std::printf("  %-12s %7s %7s  %-17s %-17s %s\n", "motion", "from", "to", "start [x, z] m", "end [x, z] m", "why");
+  for (const PlannedMotion& m : plan->motions) {
+    std::printf("  %-12s %7d %7d  [%6.2f, %6.2f]  [%6.2f, %6.2f]  %s\n", m.motion.c_str(), m.first_frame, m.last_frame,
+                m.start_position.x(), m.start_position.y(), m.end_position.x(), m.end_position.y(), m.reason.c_str());
+  }
+  std::printf("closest approach %.3f m (%s to '%s' at frame %d; margin %g m); goal reached within %.3f m\n",
+              plan->collisions.min_distance, plan->collisions.segment.c_str(), plan->collisions.object.c_str(),
+              plan->collisions.frame, scene.margin, plan->goal_error);
+  for (const std::string& note : plan->notes) std::printf("note: %s\n", note.c_str());
+  for (const std::string& output : args.outputs) std::printf("wrote %s\n", output.c_str());
+  if (!args.plan_out.empty()) std::printf("wrote %s\n", args.plan_out.c_str());
+  if (!args.scene_out.empty()) std::printf("wrote %s\n", args.scene_out.c_str());
+  return 0;
 }
 
 // --- demo -----------------------------------------------------------------------------------
@@ -377,10 +502,12 @@ int main(int argc, char** argv) {
   generate->add_option("--bvh-units", gen.bvh_units, "BVH length unit: cm or m")->capture_default_str();
   AddBodyOptions(generate, &gen.body);
 
-  std::string check_file;
-  QualityThresholds thresholds;
+  CheckArgs check_args;
+  QualityThresholds& thresholds = check_args.thresholds;
   CLI::App* check = app.add_subcommand("check", "quality report of a JSON clip; exit 1 when a threshold fails");
-  check->add_option("clip", check_file, "clip file (.json)")->required();
+  check->add_option("clip", check_args.file, "clip file (.json)")->required();
+  check->add_option("--scene", check_args.scene, "scene file (.json): also check every frame's body capsules against it");
+  check->add_option("--margin", check_args.margin, "clearance to keep from the scene's obstacles, m (default: the scene's)");
   check->add_option("--max-skate-mm", thresholds.skate_mm, "foot skate limit")->capture_default_str();
   check->add_option("--max-penetration-mm", thresholds.penetration_mm, "floor penetration limit")->capture_default_str();
   check->add_option("--max-com-outside-mm", thresholds.com_outside_mm, "CoM outside support limit")->capture_default_str();
@@ -390,6 +517,17 @@ int main(int argc, char** argv) {
   check->add_option("--max-consistency-m", thresholds.consistency_m,
                     "stored positions and CoM against the rotations and masses")->capture_default_str();
   check->add_option("--max-com-target-mm", thresholds.com_target_mm, "CoM to keyframe target limit")->capture_default_str();
+
+  PlanArgs plan_args;
+  CLI::App* plan = app.add_subcommand("plan", "plan a route through a scene and generate its motions");
+  plan->add_option("scene", plan_args.scene, "scene file (.json, docs/scenes.md)");
+  plan->add_option("--random", plan_args.random_seed, "plan through a seeded random room instead (20 m x 6 m, boxes and ducts)");
+  plan->add_option("--scene-out", plan_args.scene_out, "write the scene planned through as JSON (with --random: to keep it)");
+  plan->add_option("-o,--output", plan_args.outputs, "output clip file(s): .bvh or .json (repeatable)");
+  plan->add_option("--plan-out", plan_args.plan_out, "write the plan (motions, frames, places, reasons) as JSON");
+  plan->add_option("--fps", plan_args.fps, "frames per second (default: the scene's)");
+  plan->add_option("--bvh-units", plan_args.bvh_units, "BVH length unit: cm or m")->capture_default_str();
+  AddBodyOptions(plan, &plan_args.body);
 
   std::string demo_folder = "out";
   double demo_fps = 60.0;
@@ -412,7 +550,11 @@ int main(int argc, char** argv) {
     gen.body_given = generate->count("--body") > 0;
     return RunGenerate(gen);
   }
-  if (check->parsed()) return RunCheck(check_file, thresholds);
+  if (check->parsed()) return RunCheck(check_args);
+  if (plan->parsed()) {
+    plan_args.body_given = plan->count("--body") > 0;
+    return RunPlan(plan_args);
+  }
   if (demo->parsed()) return RunDemo(demo_folder, demo_fps, demo_body);
   return Fail("no command given (see imhap --help)");
 }

@@ -2,13 +2,17 @@
 #pragma once
 
 #include <cmath>
+#include <filesystem>
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
+#include "imhap/core/body.h"
 #include "imhap/core/expected.h"
 #include "imhap/core/types.h"
 #include "imhap/io/atomic_file.h"
+#include "imhap/io/body_json.h"
 
 namespace imhap::detail {
 
@@ -63,6 +67,26 @@ inline const Json* Member(const Json& j, const char* key) {
   if (!j.is_object()) return nullptr;
   auto it = j.find(key);
   return it == j.end() ? nullptr : &*it;
+}
+
+// the "body" field of sequence and scene files: a preset name, a body file's path (taken
+// relative to `folder`) or a body object in the body-file format
+inline Status ParseBodyField(const Json& j, const std::string& source, const std::string& folder, std::string* body,
+                             std::optional<BodyDescription>* inline_body) {
+  if (j.is_string()) {
+    *body = j.get<std::string>();
+    const bool is_path = body->find('/') != std::string::npos || body->ends_with(".json");
+    if (is_path && std::filesystem::path(*body).is_relative()) {
+      *body = (std::filesystem::path(folder) / *body).string();
+    }
+  } else if (j.is_object()) {
+    auto parsed = BodyFromJson(j.dump(), source + ": body");
+    if (!parsed) return parsed.error();
+    *inline_body = *parsed;
+  } else {
+    return FieldError(source, "body", "expected a preset name, a body file's path or a body object");
+  }
+  return Status::Ok();
 }
 
 // rounds to 1e-9 so that files are compact and stable

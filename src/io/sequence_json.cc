@@ -3,7 +3,6 @@
 #include <filesystem>
 
 #include "imhap/core/format.h"
-#include "imhap/io/body_json.h"
 #include "json_util.h"
 
 namespace imhap {
@@ -25,19 +24,8 @@ Expected<SequenceFile> SequenceFromJson(std::string_view text, const std::string
   }
   SequenceFile file;
   if (const Json* body = Member(j, "body")) {
-    if (body->is_string()) {
-      file.body = body->get<std::string>();
-      const bool is_path = file.body.find('/') != std::string::npos || file.body.ends_with(".json");
-      if (is_path && std::filesystem::path(file.body).is_relative()) {
-        file.body = (std::filesystem::path(folder) / file.body).string();
-      }
-    } else if (body->is_object()) {
-      auto inline_body = BodyFromJson(body->dump(), source + ": body");
-      if (!inline_body) return inline_body.error();
-      file.inline_body = *inline_body;
-    } else {
-      return FieldError(source, "body", "expected a preset name, a body file's path or a body object");
-    }
+    Status status = detail::ParseBodyField(*body, source, folder, &file.body, &file.inline_body);
+    if (!status) return status.error();
   }
   if (const Json* fps = Member(j, "fps")) {
     auto v = detail::GetNumber(*fps, source, "fps");

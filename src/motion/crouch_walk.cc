@@ -56,7 +56,7 @@ Expected<Clip> Generate(const Skeleton& skeleton, const CrouchWalkParams& p, con
   squat.hip_height = p.hip_height;
   squat.ankle_dorsiflexion = p.ankle_dorsiflexion;
   squat.arm_flexion = p.arm_flexion;
-  auto bottom = detail::SquatBottom(rig, squat);
+  auto bottom = detail::SquatBottom(rig, squat, options.suggest_ranges);
   if (!bottom) {
     std::string message = bottom.error().message;
     if (message.rfind("squat: ", 0) == 0) message = message.substr(7);
@@ -320,7 +320,7 @@ Expected<Clip> GenerateCrouchWalk(const Skeleton& skeleton, const CrouchWalkPara
   auto clip = Generate(skeleton, p, options);
   if (!clip && clip.error().code == ErrorCode::kInfeasible &&
       clip.error().message.find("the squat's bottom") == std::string::npos &&
-      clip.error().message.find("differ") == std::string::npos) {
+      clip.error().message.find("differ") == std::string::npos && options.suggest_ranges) {
     Error e = clip.error();
     e.message += "; " + StepLengthRange(skeleton, p, options);
     return e;

@@ -31,6 +31,9 @@ Expected<Clip> CrouchWalk(const Skeleton& s, std::span<const double> v, const Ge
 Expected<Clip> Turn(const Skeleton& s, std::span<const double> v, const GenerateOptions& o) {
   return GenerateTurn(s, TurnParams::FromValues(v), o);
 }
+Expected<Clip> CrouchTurn(const Skeleton& s, std::span<const double> v, const GenerateOptions& o) {
+  return GenerateCrouchTurn(s, CrouchTurnParams::FromValues(v), o);
+}
 Expected<Clip> Rise(const Skeleton& s, std::span<const double> v, const GenerateOptions& o) {
   return GenerateRise(s, SquatParams::FromValues(v), o);
 }
@@ -65,6 +68,10 @@ const MotionInfo kMotions[] = {
      "per pair of steps the lead foot turns about the point between the feet, then the other; the pelvis "
      "faces between them",
      TurnParams::Specs(), &Turn, Posture::kStanding, Posture::kStanding, {}},
+    {"crouch-turn", "turn on the spot while crouched, stepping (beyond the paper)",
+     "squat at both ends (the squat's bottom, then turned by angle); per pair of steps the lead foot turns "
+     "about the point between the feet, then the other; the crouched body turns with the mean of their headings",
+     CrouchTurnParams::Specs(), &CrouchTurn, Posture::kSquatting, Posture::kSquatting, kSquatState},
 };
 
 }  // namespace

@@ -158,6 +158,7 @@ struct SquatParams;
 namespace detail {
 // The bottom of a squat (the squat's last pose, which rise starts from), or the squat's error
 // for those parameters with the working hip_height range. Defined in squat.cc.
-Expected<SymmetricPose> SquatBottom(const SagittalRig& rig, const SquatParams& params);
+// (suggest_range: name the hip heights that work in the error, GenerateOptions::suggest_ranges)
+Expected<SymmetricPose> SquatBottom(const SagittalRig& rig, const SquatParams& params, bool suggest_range = true);
 }  // namespace detail
 }  // namespace imhap

@@ -79,62 +79,32 @@ Expected<std::vector<Clip>> Parts(const Skeleton& skeleton, std::span<const Sequ
     previous = motion;
   }
 
-  std::vector<Clip> parts;
-  parts.reserve(steps.size());
-  // the latest value of every parameter any earlier step used, as text: a motion's carried
-  // parameters come from the last motion that had them
-  std::vector<ParamSetting> carried;
-  std::string next_lead;
-  Vec3 place = Vec3::Zero();
-  double heading = 0.0;
+  SequenceBuilder builder(skeleton, options);
   for (std::size_t index = 0; index < steps.size(); ++index) {
-    const SequenceStep& step = steps[index];
-    const MotionInfo* motion = FindMotion(step.motion);
-    // carried parameters first, so that the step's own settings override them
-    std::vector<ParamSetting> settings;
-    for (std::string_view name : motion->carried) {
-      auto from = std::find_if(carried.begin(), carried.end(), [&](const ParamSetting& s) { return s.name == name; });
-      if (!Sets(step, name) && from != carried.end()) settings.push_back(*from);
-    }
-    // the foot the previous stepping motion left free leads, unless the motion picks its own
-    // ("auto": a turn leads with the foot on the side it turns to)
-    const ParamSpec* lead = FindParam(*motion, "lead");
-    if (lead != nullptr && !Sets(step, "lead") && !next_lead.empty() &&
-        (lead->choices.empty() || lead->choices[std::size_t(lead->default_value)] != "auto")) {
-      settings.push_back({"lead", next_lead});
-    }
-    if (FindParam(*motion, "easing") != nullptr && !Sets(step, "easing")) settings.push_back({"easing", "ease-in-out"});
-    settings.insert(settings.end(), step.settings.begin(), step.settings.end());
-    auto values = ResolveParams(motion->name, motion->params, settings);
-    if (!values) return MakeError(values.error().code, step.where + ": " + values.error().message);
-    const auto start = std::chrono::steady_clock::now();
-    auto part = motion->generate(skeleton, *values, options);
-    if (sequence_options.part_microseconds != nullptr) {
-      sequence_options.part_microseconds->push_back(
-          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count());
-    }
-    if (!part) return MakeError(part.error().code, step.where + ": " + part.error().message);
-    PlaceClip(&*part, place, heading);
-    if (!inserted_notes[index].empty()) part->motions.front().notes.push_back(inserted_notes[index]);
-    place = part->motions.back().end_position;
-    heading = part->motions.back().end_heading;
-    if (!part->motions.back().next_lead.empty()) next_lead = part->motions.back().next_lead;
-    parts.push_back(std::move(*part));
-    for (std::size_t i = 0; i < motion->params.size(); ++i) {
-      const ParamSpec& spec = motion->params[i];
-      const std::string text = spec.kind == ParamKind::kNumber || spec.kind == ParamKind::kInteger
-                                   ? FormatExact((*values)[i])
-                                   : FormatParamValue(spec, (*values)[i]);
-      auto it = std::find_if(carried.begin(), carried.end(), [&](const ParamSetting& s) { return s.name == spec.name; });
-      if (it != carried.end()) {
-        it->value = text;
-      } else {
-        carried.push_back({std::string(spec.name), text});
-      }
-    }
+    auto part = builder.Add(steps[index], inserted_notes[index]);
+    if (!part) return part.error();
   }
+  if (sequence_options.part_microseconds != nullptr) {
+    const std::vector<double>& times = builder.part_microseconds();
+    sequence_options.part_microseconds->insert(sequence_options.part_microseconds->end(), times.begin(), times.end());
+  }
+  std::vector<Clip> parts = builder.TakeParts();
   for (const SequenceStep& step : steps) wheres->push_back(step.where);
   return parts;
+}
+
+// joins placed parts into one clip: one allocation for all the frames
+Expected<Clip> JoinParts(std::vector<Clip> parts, std::span<const std::string> wheres) {
+  std::size_t frames = 0;
+  for (const Clip& part : parts) frames += part.frames.size() - 1;
+  Clip clip = std::move(parts.front());
+  clip.frames.reserve(frames + 1);
+  for (std::size_t i = 1; i < parts.size(); ++i) {
+    if (Status joined = AppendClip(&clip, parts[i]); !joined) {
+      return MakeError(joined.error().code, wheres[i] + ": " + joined.error().message);
+    }
+  }
+  return clip;
 }
 
 }  // namespace
@@ -151,18 +121,73 @@ Expected<Clip> GenerateSequence(const Skeleton& skeleton, std::span<const Sequen
   std::vector<std::string> wheres;
   auto generated = Parts(skeleton, steps, options, sequence_options, &wheres);
   if (!generated) return generated.error();
-  std::vector<Clip>& parts = *generated;
-  // join them: one allocation for all the frames
-  std::size_t frames = 0;
-  for (const Clip& part : parts) frames += part.frames.size() - 1;
-  Clip clip = std::move(parts.front());
-  clip.frames.reserve(frames + 1);
-  for (std::size_t i = 1; i < parts.size(); ++i) {
-    if (Status joined = AppendClip(&clip, parts[i]); !joined) {
-      return MakeError(joined.error().code, wheres[i] + ": " + joined.error().message);
+  return JoinParts(std::move(*generated), wheres);
+}
+
+SequenceBuilder::SequenceBuilder(const Skeleton& skeleton, const GenerateOptions& options, const Vec3& position,
+                                 double heading)
+    : skeleton_(&skeleton), options_(options), position_(position), heading_(heading) {}
+
+Expected<const Clip*> SequenceBuilder::Add(const SequenceStep& step, const std::string& note) {
+  if (Status fps = CheckFps(options_); !fps) return fps.error();
+  const MotionInfo* motion = FindMotion(step.motion);
+  if (motion == nullptr) return MakeError(ErrorCode::kNotFound, step.where + ": " + UnknownMotion(step.motion).message);
+  if (posture_ && *posture_ != motion->start) {
+    return MakeError(ErrorCode::kInfeasible, step.where + ": '" + step.motion + "' starts " +
+                                                 std::string(PostureName(motion->start)) + " but the motion before it ends " +
+                                                 std::string(PostureName(*posture_)));
+  }
+  // carried parameters first, so that the step's own settings override them
+  std::vector<ParamSetting> settings;
+  for (std::string_view name : motion->carried) {
+    auto from = std::find_if(carried_.begin(), carried_.end(), [&](const ParamSetting& s) { return s.name == name; });
+    if (!Sets(step, name) && from != carried_.end()) settings.push_back(*from);
+  }
+  // the foot the previous stepping motion left free leads, unless the motion picks its own
+  // ("auto": a turn leads with the foot on the side it turns to)
+  const ParamSpec* lead = FindParam(*motion, "lead");
+  if (lead != nullptr && !Sets(step, "lead") && !next_lead_.empty() &&
+      (lead->choices.empty() || lead->choices[std::size_t(lead->default_value)] != "auto")) {
+    settings.push_back({"lead", next_lead_});
+  }
+  if (FindParam(*motion, "easing") != nullptr && !Sets(step, "easing")) settings.push_back({"easing", "ease-in-out"});
+  settings.insert(settings.end(), step.settings.begin(), step.settings.end());
+  auto values = ResolveParams(motion->name, motion->params, settings);
+  if (!values) return MakeError(values.error().code, step.where + ": " + values.error().message);
+  const auto start = std::chrono::steady_clock::now();
+  auto part = motion->generate(*skeleton_, *values, options_);
+  const double microseconds = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+  if (!part) return MakeError(part.error().code, step.where + ": " + part.error().message);
+  microseconds_.push_back(microseconds);
+  PlaceClip(&*part, position_, heading_);
+  if (!note.empty()) part->motions.front().notes.push_back(note);
+  position_ = part->motions.back().end_position;
+  heading_ = part->motions.back().end_heading;
+  if (!part->motions.back().next_lead.empty()) next_lead_ = part->motions.back().next_lead;
+  posture_ = motion->end;
+  for (std::size_t i = 0; i < motion->params.size(); ++i) {
+    const ParamSpec& spec = motion->params[i];
+    const std::string text = spec.kind == ParamKind::kNumber || spec.kind == ParamKind::kInteger
+                                 ? FormatExact((*values)[i])
+                                 : FormatParamValue(spec, (*values)[i]);
+    auto it = std::find_if(carried_.begin(), carried_.end(), [&](const ParamSetting& s) { return s.name == spec.name; });
+    if (it != carried_.end()) {
+      it->value = text;
+    } else {
+      carried_.push_back({std::string(spec.name), text});
     }
   }
-  return clip;
+  parts_.push_back(std::move(*part));
+  wheres_.push_back(step.where);
+  return &parts_.back();
+}
+
+Expected<Clip> SequenceBuilder::Join() {
+  if (parts_.empty()) return MakeError(ErrorCode::kInvalidArgument, "the sequence has no motions");
+  auto joined = JoinParts(std::move(parts_), wheres_);
+  parts_.clear();
+  wheres_.clear();
+  return joined;
 }
 
 }  // namespace imhap

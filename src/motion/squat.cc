@@ -255,7 +255,9 @@ Expected<Clip> Generate(const Skeleton& skeleton, const SquatParams& params, con
   if (!solved) {
     Error e = solved.error();
     // a joint limit at the bottom names its joint; other failures are about the depth
-    if (e.message.find("K2 at hip_height") == std::string::npos) e.message += "; " + HipHeightRange(rig, params);
+    if (e.message.find("K2 at hip_height") == std::string::npos && options.suggest_ranges) {
+      e.message += "; " + HipHeightRange(rig, params);
+    }
     return e;
   }
   const Solution& solution = *solved;
@@ -326,11 +328,11 @@ Expected<Clip> Generate(const Skeleton& skeleton, const SquatParams& params, con
 
 namespace detail {
 
-Expected<SymmetricPose> SquatBottom(const SagittalRig& rig, const SquatParams& params) {
+Expected<SymmetricPose> SquatBottom(const SagittalRig& rig, const SquatParams& params, bool suggest_range) {
   auto solved = Solve(rig, params);
   if (!solved) {
     Error e = solved.error();
-    if (e.message.find("K2 at hip_height") == std::string::npos) e.message += "; " + HipHeightRange(rig, params);
+    if (e.message.find("K2 at hip_height") == std::string::npos && suggest_range) e.message += "; " + HipHeightRange(rig, params);
     return e;
   }
   // the squat's last frame: its lean interpolation ends on the bottom's lean

@@ -302,7 +302,7 @@ Expected<Clip> Generate(const Skeleton& skeleton, const StandUpParams& params, c
   auto solved = Solve(rig, params);
   if (!solved) {
     Error e = solved.error();
-    if (e.message.find("the centre of mass cannot reach") != std::string::npos) {
+    if (e.message.find("the centre of mass cannot reach") != std::string::npos && options.suggest_ranges) {
       e.message += "; " + ChairRange(rig, params);
     }
     return e;

@@ -221,7 +221,8 @@ std::string StepLengthRange(const Skeleton& skeleton, WalkParams p, const Genera
 
 Expected<Clip> GenerateWalk(const Skeleton& skeleton, const WalkParams& p, const GenerateOptions& options) {
   auto clip = Generate(skeleton, p, options);
-  if (!clip && clip.error().code == ErrorCode::kInfeasible && clip.error().message.find("the legs differ") == std::string::npos) {
+  if (!clip && clip.error().code == ErrorCode::kInfeasible && clip.error().message.find("the legs differ") == std::string::npos &&
+      options.suggest_ranges) {
     Error e = clip.error();
     e.message += "; " + StepLengthRange(skeleton, p, options);
     return e;

@@ -76,7 +76,7 @@ TEST_F(Cli, MotionsJsonDescribesEveryParameter) {
   Result r = Run("motions --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  ASSERT_EQ(j.size(), 7u);
+  ASSERT_EQ(j.size(), 8u);
   EXPECT_EQ(j[0]["name"], "stand-up");
   const auto& chair = j[0]["parameters"][0];
   EXPECT_EQ(chair["name"], "chair_height");
@@ -216,7 +216,7 @@ TEST_F(Cli, BadInputsFailClearlyAndWriteNothing) {
     const char* message;
   };
   const Case cases[] = {
-      {"generate moonwalk -o x.bvh", "unknown motion 'moonwalk' (motions: stand-up, sit-down, squat, rise, walk, crouch-walk, turn)"},
+      {"generate moonwalk -o x.bvh", "unknown motion 'moonwalk' (motions: stand-up, sit-down, squat, rise, walk, crouch-walk, turn, crouch-turn)"},
       {"generate stand-up --set height=1 -o x.bvh", "stand-up has no parameter 'height' (parameters: chair_height,"},
       {"generate stand-up --set chair_height -o x.bvh", "--set 'chair_height' is malformed: expected name=value"},
       {"generate stand-up --set chair_height=2 -o x.bvh", "stand-up: chair_height = 2 m is outside [0.15, 1.2] m"},
@@ -299,6 +299,89 @@ TEST_F(Cli, DemoWritesFilesAUserCanOpen) {
   }
   EXPECT_NE(r.out.find("quality: foot skate 0.0000 mm"), std::string::npos) << r.out;
   EXPECT_EQ(Run("check out/demo.json").code, 0);
+}
+
+TEST_F(Cli, PlanWritesTheClipAndThePlan) {
+  const std::string office = IMHAP_SOURCE_DIR "/examples/scenes/office.json";
+  Result r = Run("plan '" + office + "' -o office.bvh -o office.json --plan-out office.plan.json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(Exists("office.bvh"));
+  EXPECT_NE(r.out.find("goal reached within 0.000 m"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("stand-up"), std::string::npos) << r.out;
+  // the plan names every motion with its frames, places and reason
+  const nlohmann::json plan = nlohmann::json::parse(Slurp(folder_ / "office.plan.json"));
+  EXPECT_EQ(plan["format"], "imhap-plan");
+  ASSERT_GE(plan["motions"].size(), 5u);
+  EXPECT_EQ(plan["motions"][0]["motion"], "stand-up");
+  EXPECT_EQ(plan["motions"][0]["first_frame"], 0);
+  bool crouched = false;
+  for (const auto& m : plan["motions"]) {
+    EXPECT_FALSE(m["reason"].get<std::string>().empty()) << m;
+    if (m["motion"] == "crouch-walk") {
+      crouched = true;
+      EXPECT_NE(m["reason"].get<std::string>().find("under 'duct' (underside 1.30 m"), std::string::npos) << m;
+    }
+  }
+  EXPECT_TRUE(crouched);
+  const nlohmann::json clip = nlohmann::json::parse(Slurp(folder_ / "office.json"));
+  EXPECT_EQ(plan["frame_count"], clip["frame_count"]);
+  EXPECT_EQ(plan["motions"].back()["last_frame"].get<int>() + 1, clip["frame_count"].get<int>());
+  // the clip passes the quality check and keeps the scene's margin
+  r = Run("check office.json --scene '" + office + "'");
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+  const nlohmann::json report = nlohmann::json::parse(r.out);
+  EXPECT_GE(report["collisions"]["min_distance_m"].get<double>(), 0.05 - 1e-6);
+  EXPECT_GE(report["collisions"]["frame"].get<int>(), 0);
+  EXPECT_FALSE(report["collisions"]["segment"].get<std::string>().empty());
+  EXPECT_EQ(report["collisions"]["frames_below_margin"], 0);
+  // a larger margin than the plan kept fails, naming the frame
+  r = Run("check office.json --scene '" + office + "' --margin 0.3");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("\"frames_below_margin\""), std::string::npos);
+  EXPECT_NE(r.out.find("collision: "), std::string::npos) << r.out;
+  // the same scene gives the same bytes
+  ASSERT_EQ(Run("plan '" + office + "' -o again.json --plan-out again.plan.json").code, 0);
+  EXPECT_TRUE(Slurp(folder_ / "again.json") == Slurp(folder_ / "office.json"));
+  EXPECT_TRUE(Slurp(folder_ / "again.plan.json") == Slurp(folder_ / "office.plan.json"));
+}
+
+TEST_F(Cli, PlanRandomRoomsAndKeepsTheScene) {
+  Result r = Run("plan --random 5 -o room.json --scene-out room.scene.json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("planned random scene 5"), std::string::npos) << r.out;
+  // the written scene plans to the same clip
+  ASSERT_EQ(Run("plan room.scene.json -o again.json").code, 0);
+  EXPECT_TRUE(Slurp(folder_ / "again.json") == Slurp(folder_ / "room.json"));
+  EXPECT_EQ(Run("check room.json --scene room.scene.json").code, 0);
+}
+
+TEST_F(Cli, BadScenesFailClearlyAndWriteNothing) {
+  // malformed file: the line and column
+  std::ofstream(folder_ / "syntax.json") << "{\"start\": {\"position\": [0, 0]},\n  \"goal\": {\"position\": [1, 2],}}";
+  Result r = Run("plan syntax.json -o x.bvh --plan-out x.plan.json");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("syntax.json: line 2, column"), std::string::npos) << r.err;
+  // a goal inside an obstacle: its name and place in the file
+  std::ofstream(folder_ / "inside.json") << R"({"start": {"position": [0, 0]}, "goal": {"position": [3, 0]},
+    "obstacles": [{"name": "pillar", "kind": "blocking", "center": [3, 1, 0], "size": [0.5, 2, 0.5]}]})";
+  r = Run("plan inside.json -o x.bvh --plan-out x.plan.json");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("inside.json: goal [3.00, 0.00] is inside obstacle 'pillar' (inside.json: obstacles[0] ('pillar'))"),
+            std::string::npos)
+      << r.err;
+  // a chair too high for the body
+  std::ofstream(folder_ / "stool.json") << R"({"start": {"seated_on": "stool"}, "goal": {"position": [2, 2]},
+    "chairs": [{"name": "stool", "position": [0, 0], "seat_height": 1.1, "back_height": 0}]})";
+  r = Run("plan stool.json -o x.bvh");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("chair 'stool' (seat_height 1.10 m) does not suit this body"), std::string::npos) << r.err;
+  // neither a scene nor --random, or both
+  EXPECT_EQ(Run("plan -o x.bvh").code, 2);
+  EXPECT_EQ(Run("plan inside.json --random 3 -o x.bvh").code, 2);
+  EXPECT_EQ(Run("plan inside.json -o x.fbx").code, 2);
+  EXPECT_FALSE(Exists("x.bvh"));
+  EXPECT_FALSE(Exists("x.plan.json"));
+  EXPECT_EQ(OutputFiles(), 3);  // the three scene files
 }
 
 }  // namespace

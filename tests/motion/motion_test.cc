@@ -24,13 +24,13 @@ TEST(Motions, EveryMotionIsListedWithItsParameters) {
       EXPECT_LE(p.default_value, p.max_value) << m.name << "." << p.name;
     }
   }
-  EXPECT_EQ(names, (std::vector<std::string>{"stand-up", "sit-down", "squat", "rise", "walk", "crouch-walk", "turn"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"stand-up", "sit-down", "squat", "rise", "walk", "crouch-walk", "turn", "crouch-turn"}));
   EXPECT_EQ(FindMotion("squat")->params[0].name, "hip_height");
   EXPECT_EQ(FindMotion("stand-up")->params[0].name, "chair_height");
   EXPECT_EQ(FindMotion("walk")->params[1].name, "step_length");
   EXPECT_EQ(FindMotion("moonwalk"), nullptr);
   // stepping motions name their lead foot the same way, so that a sequence can carry it
-  for (const char* name : {"walk", "crouch-walk", "turn"}) {
+  for (const char* name : {"walk", "crouch-walk", "turn", "crouch-turn"}) {
     const auto& params = FindMotion(name)->params;
     EXPECT_TRUE(std::any_of(params.begin(), params.end(), [](const ParamSpec& p) { return p.name == "lead"; })) << name;
   }
@@ -65,7 +65,7 @@ TEST(Motions, UnknownMotionAndBadFpsAreRejected) {
   const Skeleton sk = test::PresetSkeleton("adult-male");
   auto clip = GenerateMotion("moonwalk", sk, {}, {});
   ASSERT_FALSE(clip);
-  EXPECT_EQ(clip.error().message, "unknown motion 'moonwalk' (motions: stand-up, sit-down, squat, rise, walk, crouch-walk, turn)");
+  EXPECT_EQ(clip.error().message, "unknown motion 'moonwalk' (motions: stand-up, sit-down, squat, rise, walk, crouch-walk, turn, crouch-turn)");
   clip = GenerateMotion("squat", sk, {}, GenerateOptions{0.0});
   ASSERT_FALSE(clip);
   EXPECT_EQ(clip.error().message, "fps = 0 is outside [1, 1000]");

@@ -83,7 +83,7 @@ TEST(Sequence, ErrorsNameTheStep) {
   std::vector<SequenceStep> steps = {{"squat", {}, "a"}, {"moonwalk", {}, "b"}};
   auto clip = GenerateSequence(sk, steps, kOptions);
   ASSERT_FALSE(clip);
-  EXPECT_EQ(clip.error().message, "b: unknown motion 'moonwalk' (motions: stand-up, sit-down, squat, rise, walk, crouch-walk, turn)");
+  EXPECT_EQ(clip.error().message, "b: unknown motion 'moonwalk' (motions: stand-up, sit-down, squat, rise, walk, crouch-walk, turn, crouch-turn)");
   steps = {{"squat", {{"hip_height", "0.5"}}, "a"}, {"rise", {{"hip_height", "0.4"}}, "b"}};
   clip = GenerateSequence(sk, steps, kOptions);
   ASSERT_FALSE(clip);

@@ -11,6 +11,9 @@ namespace imhap {
 
 struct GenerateOptions {
   double fps = 60.0;  // frames per second, [1, 1000]
+  // when a motion's geometry is impossible, scan for the range of the parameter that would work
+  // and name it in the error (costs many generations; a planner trying values turns it off)
+  bool suggest_ranges = true;
 };
 inline constexpr double kMinFps = 1.0, kMaxFps = 1000.0;
 
@@ -35,7 +38,7 @@ struct MotionInfo {
   std::span<const std::string_view> carried;
 };
 
-// Every motion: stand-up, sit-down, squat, rise, walk, crouch-walk, turn.
+// Every motion: stand-up, sit-down, squat, rise, walk, crouch-walk, turn, crouch-turn.
 std::span<const MotionInfo> Motions();
 
 // nullptr when unknown.

@@ -1,6 +1,7 @@
 // Sequences: several motions chained into one continuous clip.
 #pragma once
 
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -44,5 +45,47 @@ Expected<Clip> GenerateSequence(const Skeleton& skeleton, std::span<const Sequen
 Expected<std::vector<Clip>> GenerateSequenceParts(const Skeleton& skeleton, std::span<const SequenceStep> steps,
                                                   const GenerateOptions& options,
                                                   const SequenceOptions& sequence_options = {});
+
+// Builds a sequence one motion at a time (what GenerateSequence does, for callers that choose
+// each motion's parameters as they go, like the planner): each added motion is generated with the
+// parameters carried from earlier ones, the lead foot left free and ease-in-out, and placed where
+// the previous one left the character. A motion that fails leaves the builder as it was, so the
+// caller can try other parameters.
+class SequenceBuilder {
+ public:
+  // the first motion starts at `position` (on the floor) facing `heading` (rad about +Y)
+  SequenceBuilder(const Skeleton& skeleton, const GenerateOptions& options, const Vec3& position = Vec3::Zero(),
+                  double heading = 0.0);
+
+  // generates `step` and appends it; fails naming step.where when the motion is unknown, a
+  // setting is bad, its start posture is not the previous motion's end posture, or the geometry
+  // is impossible. `note`, when given, is added to the motion's notes.
+  Expected<const Clip*> Add(const SequenceStep& step, const std::string& note = {});
+
+  const std::vector<Clip>& parts() const { return parts_; }
+  std::vector<Clip> TakeParts() { return std::move(parts_); }
+  // where the character is now: the ground point, heading and the foot a stepping motion leads with
+  const Vec3& position() const { return position_; }
+  double heading() const { return heading_; }
+  const std::string& next_lead() const { return next_lead_; }
+  // the posture the last motion ended in (nullopt before the first)
+  std::optional<Posture> posture() const { return posture_; }
+  // the generation time of each part, in microseconds
+  const std::vector<double>& part_microseconds() const { return microseconds_; }
+  // the parts joined into one clip (the builder is left empty)
+  Expected<Clip> Join();
+
+ private:
+  const Skeleton* skeleton_;
+  GenerateOptions options_;
+  std::vector<Clip> parts_;
+  std::vector<std::string> wheres_;
+  std::vector<ParamSetting> carried_;  // the latest value of every parameter used so far, as text
+  std::vector<double> microseconds_;
+  Vec3 position_;
+  double heading_;
+  std::string next_lead_;
+  std::optional<Posture> posture_;
+};
 
 }  // namespace imhap

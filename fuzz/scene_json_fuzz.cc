@@ -1,0 +1,34 @@
+// libFuzzer target: SceneFromJson and, for scenes it accepts, SceneToJson read back again, which
+// must succeed and give a scene of the same shape (a writer that rounds a value out of its range
+// or writes a key the reader refuses aborts here).
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <string_view>
+
+#include "imhap/io/scene_json.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string_view text(reinterpret_cast<const char*>(data), size);
+  auto scene = imhap::SceneFromJson(text, "fuzz.json", ".");
+  if (!scene) return 0;
+  const std::string written = imhap::SceneToJson(*scene);
+  // an empty folder keeps body paths as written
+  auto again = imhap::SceneFromJson(written, "fuzz.json", "");
+  if (!again) {
+    std::fprintf(stderr, "SceneToJson wrote a scene SceneFromJson refuses: %s\n%s", again.error().message.c_str(),
+                 written.c_str());
+    std::abort();
+  }
+  if (again->obstacles.size() != scene->obstacles.size() || again->chairs.size() != scene->chairs.size() ||
+      again->waypoints.size() != scene->waypoints.size() ||
+      again->motion_settings.size() != scene->motion_settings.size() || again->body != scene->body ||
+      again->inline_body.has_value() != scene->inline_body.has_value() ||
+      again->start.seated_on != scene->start.seated_on || again->goal.sit_on != scene->goal.sit_on) {
+    std::fprintf(stderr, "SceneToJson then SceneFromJson changed the scene's shape:\n%s", written.c_str());
+    std::abort();
+  }
+  return 0;
+}

@@ -1,0 +1,70 @@
+// The animation dispatcher (the paper's global planner): from a scene and a goal to a motion plan
+// and its clip.
+//
+// PlanScene finds a path from the start to the goal (through the waypoints) around the blocking
+// obstacles and the chairs, chooses the motion for every stretch of it from the clearance above
+// (walk where a standing body clears the overhead obstacles by the margin, crouch-walk at the
+// highest hip height whose head clears them, squat before and rise after), turns at the corners,
+// stands up from the start chair and sits down on the goal chair, fits the step counts and lengths
+// so that the feet stop where each stretch ends, generates the motions one after the other
+// (SequenceBuilder) and checks every frame's body capsules against the scene (collision.h).
+//
+// Path search: a visibility graph over the corners of the obstacles' footprints, each grown by
+// the clearance radius (the body's half-width plus the margin) as a rectangle, searched with A*.
+// The path is the shortest polyline that keeps the body's centre line outside every grown
+// footprint; corners are where the character stops and turns.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "imhap/core/clip.h"
+#include "imhap/core/expected.h"
+#include "imhap/scene/collision.h"
+#include "imhap/scene/scene.h"
+
+namespace imhap {
+
+// A straight piece of the path done with one kind of motion.
+struct PlanStretch {
+  Vec2 from = Vec2::Zero(), to = Vec2::Zero();  // (x, z)
+  bool crouched = false;
+  double clearance = 0.0;  // m, lowest underside above the stretch (+inf when nothing is above)
+  std::string under;       // the overhead obstacle(s) that set the clearance, or empty
+  double hip_height = 0.0; // m, for crouched stretches
+  std::string reason;
+};
+
+// One motion of the plan.
+struct PlannedMotion {
+  std::string motion;
+  std::vector<RecordedParameter> parameters;
+  int first_frame = 0, last_frame = 0;    // in the plan's clip, inclusive
+  Vec2 start_position = Vec2::Zero(), end_position = Vec2::Zero();  // (x, z)
+  double start_heading = 0.0, end_heading = 0.0;                    // rad
+  std::string reason;  // why the planner chose it
+};
+
+struct Plan {
+  std::string path_method;     // how the path was found
+  std::vector<Vec2> path;      // (x, z) from where the character first stands to where it last stands
+  double path_length = 0.0;    // m
+  double half_width = 0.0;     // m, the body's half-width (capsules, rest pose)
+  double clearance_radius = 0.0;  // m, half_width + margin: the path keeps this from blocking footprints
+  std::string route_choice;    // why this route (under the overhead obstacles or around them)
+  std::vector<PlanStretch> stretches;
+  std::vector<PlannedMotion> motions;
+  Vec2 goal = Vec2::Zero();    // where the plan had to end standing (x, z)
+  double goal_error = 0.0;     // m, from there to where the character ends standing
+  CollisionReport collisions;  // every frame against every obstacle and chair
+  Clip clip;
+  std::vector<std::string> notes;
+};
+
+// Plans and generates. Fails with a message naming the place in the scene (the obstacle, the
+// chair, the point) when the start, a waypoint or the goal is inside an obstacle, when no route
+// exists, when an overhang is lower than the lowest crouch, when a chair does not suit the body,
+// or when the generated clip would come closer to an obstacle than the margin.
+Expected<Plan> PlanScene(const Scene& scene, const Skeleton& skeleton);
+
+}  // namespace imhap

@@ -1,0 +1,1115 @@
+#include "imhap/plan/planner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <optional>
+#include <queue>
+
+#include "imhap/core/format.h"
+#include "imhap/motion/motion.h"
+#include "imhap/motion/sequence.h"
+#include "imhap/motion/walk.h"
+
+namespace imhap {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kTurnThreshold = DegreesToRadians(0.05);  // smaller heading changes are not turned
+constexpr double kMinWalkStep = 0.15;    // m, the shortest walk step tried (at reduced leg angles)
+constexpr double kMaxWalkStep = 0.85;    // m
+constexpr double kMinCrouchStep = 0.10;  // m
+constexpr double kMaxCrouchStep = 0.60;  // m
+constexpr double kShortestCrouch = 0.05; // m, crouch-walk's shortest step: shorter stretches squat and rise on the spot
+constexpr double kCornerPush = 1e-6;     // m, corners of grown footprints lie this far outside them
+
+std::string Point(const Vec2& p) { return "[" + FormatFixed(p.x(), 2) + ", " + FormatFixed(p.y(), 2) + "]"; }
+std::string Metres(double v) { return FormatFixed(v, 2) + " m"; }
+std::string Steps(int n) { return std::to_string(n) + (n == 1 ? " step" : " steps"); }
+std::string Degrees(double rad) { return FormatFixed(RadiansToDegrees(rad), 1) + " deg"; }
+
+double WrapAngle(double a) {
+  a = std::remainder(a, 2.0 * kPi);
+  return a <= -kPi ? a + 2.0 * kPi : a;
+}
+
+// --- footprints on the floor ---------------------------------------------------------------------
+
+// A box's footprint grown by `grow` on every side: an oriented rectangle in (x, z).
+struct Rect {
+  Vec2 center = Vec2::Zero();
+  Vec2 axis_x = Vec2(1, 0), axis_z = Vec2(0, 1);  // the box's own x and z axes on the floor
+  double hx = 0.0, hz = 0.0;                      // half extents
+  Vec2 lo = Vec2::Zero(), hi = Vec2::Zero();      // bounding box
+  int source = -1;                                // index into the planner's list of things
+
+  static Rect FromBox(const Box& box, double grow, int source) {
+    Rect r;
+    r.center = Vec2(box.center.x(), box.center.z());
+    const double c = std::cos(box.yaw), s = std::sin(box.yaw);
+    r.axis_x = Vec2(c, -s);  // YawRotation turns +X to (cos, -sin) and +Z to (sin, cos)
+    r.axis_z = Vec2(s, c);
+    r.hx = 0.5 * box.size.x() + grow;
+    r.hz = 0.5 * box.size.z() + grow;
+    const double ex = std::abs(c) * r.hx + std::abs(s) * r.hz, ez = std::abs(s) * r.hx + std::abs(c) * r.hz;
+    r.lo = r.center - Vec2(ex, ez);
+    r.hi = r.center + Vec2(ex, ez);
+    r.source = source;
+    return r;
+  }
+  Vec2 Local(const Vec2& p) const {
+    const Vec2 d = p - center;
+    return Vec2(d.dot(axis_x), d.dot(axis_z));
+  }
+  bool Inside(const Vec2& p) const {
+    const Vec2 l = Local(p);
+    return std::abs(l.x()) < hx && std::abs(l.y()) < hz;
+  }
+  // distance from p to the rectangle (0 inside)
+  double Distance(const Vec2& p) const {
+    const Vec2 l = Local(p);
+    return Vec2(std::max(0.0, std::abs(l.x()) - hx), std::max(0.0, std::abs(l.y()) - hz)).norm();
+  }
+  Vec2 Corner(int i) const {
+    const double sx = (i & 1) ? 1.0 : -1.0, sz = (i & 2) ? 1.0 : -1.0;
+    return center + sx * (hx + kCornerPush) * axis_x + sz * (hz + kCornerPush) * axis_z;
+  }
+  // the part [t0, t1] of the segment a + t (b - a), t in [0, 1], inside the open rectangle;
+  // empty (t0 >= t1) when it does not enter it
+  std::pair<double, double> Clip(const Vec2& a, const Vec2& b) const {
+    const Vec2 la = Local(a), d = Local(b) - la;
+    double t0 = 0.0, t1 = 1.0;
+    const double half[2] = {hx, hz};
+    for (int k = 0; k < 2; ++k) {
+      if (std::abs(d[k]) < 1e-15) {
+        if (std::abs(la[k]) >= half[k]) return {1.0, 0.0};
+        continue;
+      }
+      double e0 = (-half[k] - la[k]) / d[k], e1 = (half[k] - la[k]) / d[k];
+      if (e0 > e1) std::swap(e0, e1);
+      t0 = std::max(t0, e0);
+      t1 = std::min(t1, e1);
+      if (t0 >= t1) return {1.0, 0.0};
+    }
+    return {t0, t1};
+  }
+  bool Blocks(const Vec2& a, const Vec2& b) const {
+    if (std::max(a.x(), b.x()) <= lo.x() || std::min(a.x(), b.x()) >= hi.x() || std::max(a.y(), b.y()) <= lo.y() ||
+        std::min(a.y(), b.y()) >= hi.y()) {
+      return false;
+    }
+    const auto [t0, t1] = Clip(a, b);
+    return (t1 - t0) * (b - a).norm() > 1e-9;
+  }
+};
+
+// the first rectangle that blocks a -> b, or nullptr
+const Rect* Blocker(const std::vector<Rect>& rects, const Vec2& a, const Vec2& b, int skip = -1) {
+  for (const Rect& r : rects) {
+    if (r.source != skip && r.Blocks(a, b)) return &r;
+  }
+  return nullptr;
+}
+
+// shortest polyline a -> b outside every rectangle: A* over the visibility graph of their corners
+std::optional<std::vector<Vec2>> ShortestPath(const Vec2& a, const Vec2& b, const std::vector<Rect>& rects) {
+  if (Blocker(rects, a, b) == nullptr) return std::vector<Vec2>{a, b};
+  std::vector<Vec2> nodes = {a, b};
+  for (const Rect& r : rects) {
+    for (int i = 0; i < 4; ++i) {
+      const Vec2 c = r.Corner(i);
+      if (std::none_of(rects.begin(), rects.end(), [&](const Rect& o) { return o.Inside(c); })) nodes.push_back(c);
+    }
+  }
+  const std::size_t n = nodes.size();
+  std::vector<double> cost(n, kInf);
+  std::vector<int> from(n, -1);
+  std::vector<char> closed(n, 0);
+  using Entry = std::pair<double, int>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
+  cost[0] = 0.0;
+  open.push({(b - a).norm(), 0});
+  while (!open.empty()) {
+    const int i = open.top().second;
+    open.pop();
+    if (closed[i]) continue;
+    closed[i] = 1;
+    if (i == 1) break;
+    for (std::size_t j = 1; j < n; ++j) {
+      if (closed[j]) continue;
+      const double c = cost[i] + (nodes[j] - nodes[i]).norm();
+      if (c >= cost[j]) continue;
+      if (Blocker(rects, nodes[i], nodes[j]) != nullptr) continue;
+      cost[j] = c;
+      from[j] = i;
+      open.push({c + (b - nodes[j]).norm(), int(j)});
+    }
+  }
+  if (from[1] < 0) return std::nullopt;
+  std::vector<Vec2> path;
+  for (int i = 1; i >= 0; i = from[i]) path.push_back(nodes[i]);
+  std::reverse(path.begin(), path.end());
+  return path;
+}
+
+// drops points where the path goes straight on
+std::vector<Vec2> Simplify(const std::vector<Vec2>& path) {
+  std::vector<Vec2> out;
+  for (const Vec2& p : path) {
+    if (!out.empty() && (p - out.back()).norm() < 1e-6) continue;
+    if (out.size() >= 2) {
+      const Vec2 d0 = (out.back() - out[out.size() - 2]).normalized(), d1 = (p - out.back()).normalized();
+      if (d0.dot(d1) > std::cos(DegreesToRadians(0.01))) out.pop_back();
+    }
+    out.push_back(p);
+  }
+  return out;
+}
+
+// --- the planner ---------------------------------------------------------------------------------
+
+struct Settings {
+  std::vector<ParamSetting> values;
+  std::optional<double> Number(const std::string& name) const {
+    for (auto it = values.rbegin(); it != values.rend(); ++it) {
+      if (it->name == name) {
+        char* end = nullptr;
+        const double v = std::strtod(it->value.c_str(), &end);
+        if (end != it->value.c_str() && *end == '\0') return v;
+      }
+    }
+    return std::nullopt;
+  }
+  bool Has(const std::string& name) const {
+    return std::any_of(values.begin(), values.end(), [&](const ParamSetting& s) { return s.name == name; });
+  }
+};
+
+// where a crouch needs to be, along one straight stretch
+struct Crouch {
+  double from = 0.0, to = 0.0;  // m along the stretch: where the squat ends and the rise starts
+  double clearance = kInf;      // lowest underside
+  std::string under;            // names of the obstacles
+  double hip_height = 0.0;
+};
+
+struct CrouchSample {
+  bool ok = false;
+  double top = 0.0;  // highest point of the body's capsules while crouch-walking
+};
+
+class Planner {
+ public:
+  Planner(const Scene& scene, const Skeleton& skeleton)
+      : scene_(scene), skeleton_(skeleton), capsules_(MakeCapsuleModel(skeleton)) {}
+
+  Expected<Plan> Run();
+
+ private:
+  const Settings& SettingsOf(const std::string& motion);
+  Status Validate();
+  Expected<double> ChairEdge(const SceneChair& chair, const std::string& motion);
+  std::vector<Rect> BlockingRects(bool crouchable_block, double grow, const std::vector<double>& extra);
+  Status CheckFree(const Vec2& p, const std::vector<Rect>& rects, const std::string& what);
+  Expected<std::vector<Vec2>> Route(const std::vector<Vec2>& points, const std::vector<Rect>& rects,
+                                    const std::vector<Rect>& all_rects);
+  std::vector<Crouch> CrouchesAlong(const Vec2& a, const Vec2& b);
+  double WalkClearance(const Vec2& a, const Vec2& b, std::string* under);
+  Expected<double> HipHeightFor(double clearance, const std::string& under);
+  double TransitionReach(double hip_height, double clearance);
+  const CrouchSample& Sample(double hip_height);
+  GenerateOptions Trial() const { return GenerateOptions{scene_.fps, false}; }
+  // the body's size against the default adult's 1.75 m: the preferred step lengths scale with it
+  double Scale() const { return skeleton_.stature / 1.75; }
+  double EstimateTime(const std::vector<Vec2>& path);
+  bool UnderLow(const Vec2& p) const;
+  Expected<Plan> Generate(const std::vector<Vec2>& path, const SceneChair* start_chair, const SceneChair* goal_chair,
+                          const Vec2& first, double first_heading);
+  Status AddTurn(SequenceBuilder* builder, double heading, const std::string& why, const Crouch* crouched = nullptr);
+  Status AddWalk(SequenceBuilder* builder, double length, const std::string& why);
+  Status AddCrouchWalk(SequenceBuilder* builder, double length, const Crouch& crouch);
+  std::string CrouchWhy(const Crouch& crouch) const;
+  std::vector<ParamSetting> CrouchPosture(double hip_height);
+  Status AddMotion(SequenceBuilder* builder, const std::string& motion, std::vector<ParamSetting> settings,
+                   const std::string& why);
+  double StandingNeed() const { return skeleton_.stature + scene_.margin; }
+  bool LowOverhead(const Obstacle& o) const {
+    return o.kind == ObstacleKind::kOverhead && o.underside() < StandingNeed() && o.box.center.y() + 0.5 * o.box.size.y() > 0.0;
+  }
+
+
+  // IMHAP_DEBUG_PLAN: the time each stage took, on stderr
+  void Stamp(const char* stage) {
+    if (!debug_) return;
+    const auto now = std::chrono::steady_clock::now();
+    std::fprintf(stderr, "%-24s %8.0f us\n", stage, std::chrono::duration<double, std::micro>(now - stamp_).count());
+    stamp_ = now;
+  }
+  bool debug_ = std::getenv("IMHAP_DEBUG_PLAN") != nullptr;
+  std::chrono::steady_clock::time_point stamp_ = std::chrono::steady_clock::now();
+
+  const Scene& scene_;
+  const Skeleton& skeleton_;
+  CapsuleModel capsules_;
+  std::map<std::string, Settings> settings_;
+  double half_width_ = 0.0, radius_ = 0.0;
+  std::map<long, CrouchSample> samples_;  // by hip height (1e-5 m)
+  std::map<long, double> hip_heights_;    // by clearance (1e-5 m)
+  std::map<std::pair<int, int>, double> reaches_;  // (hip cm, clearance cm) -> reach
+  std::vector<PlannedMotion> planned_;
+  std::vector<PlanStretch> stretches_;
+  std::vector<std::string> notes_;
+  std::vector<double> extra_;  // per obstacle and chair: footprint grown further after a collision
+  std::vector<double> lower_;
+  std::vector<std::string> too_low_;  // per obstacle: why no crouch gets under it, or empty  // per obstacle: clearance taken as lower after a crouch came too close
+};
+
+const Settings& Planner::SettingsOf(const std::string& motion) { return settings_[motion]; }
+
+Status Planner::Validate() {
+  for (const auto& [motion, values] : scene_.motion_settings) {
+    for (const ParamSetting& s : values) {
+      const bool planned = s.name == "steps" || (motion == "turn" && s.name == "angle") ||
+                           (motion == "crouch-walk" && s.name == "hip_height") ||
+                           ((motion == "stand-up" || motion == "sit-down") && s.name == "chair_height") ||
+                           (motion == "walk" && s.name == "lead") || (motion == "crouch-walk" && s.name == "lead");
+      if (planned) {
+        return MakeError(ErrorCode::kInvalidArgument, scene_.source + ": motions." + motion + "." + s.name +
+                                                          ": the planner chooses it (from the path, the clearance or the chair)");
+      }
+    }
+    settings_[motion].values.insert(settings_[motion].values.end(), values.begin(), values.end());
+  }
+  return {};
+}
+
+// the seat's front edge in the stand-up's own frame (z, negative: behind the feet)
+Expected<double> Planner::ChairEdge(const SceneChair& chair, const std::string& motion) {
+  std::vector<ParamSetting> settings = SettingsOf(motion).values;
+  settings.push_back({"chair_height", FormatExact(chair.seat_height)});
+  auto clip = GenerateMotion("stand-up", skeleton_, settings, GenerateOptions{scene_.fps});
+  if (!clip) {
+    return MakeError(clip.error().code, chair.where + ": chair '" + chair.name + "' (seat_height " +
+                                            Metres(chair.seat_height) + ") does not suit this body for " + motion +
+                                            ": " + clip.error().message);
+  }
+  const double edge = clip->chairs.front().seat_front.z();
+  const double sitting_depth = -edge - clip->frames.front().model.site_positions[Index(Site::kLIschialTuberosity)].z();
+  (void)sitting_depth;
+  return edge;
+}
+
+std::vector<Rect> Planner::BlockingRects(bool crouchable_block, double grow, const std::vector<double>& extra) {
+  std::vector<Rect> rects;
+  for (std::size_t i = 0; i < scene_.obstacles.size(); ++i) {
+    const Obstacle& o = scene_.obstacles[i];
+    if (o.box.center.y() + 0.5 * o.box.size.y() <= 0.0) continue;  // under the floor
+    // overhead obstacles block when no crouch gets under them, or when asked (the way around)
+    bool blocks = o.kind == ObstacleKind::kBlocking;
+    if (LowOverhead(o) && (crouchable_block || !too_low_[i].empty())) blocks = true;
+    if (blocks) rects.push_back(Rect::FromBox(o.box, grow + extra[i], int(i)));
+  }
+  for (std::size_t c = 0; c < scene_.chairs.size(); ++c) {
+    const SceneChair& chair = scene_.chairs[c];
+    const int source = int(scene_.obstacles.size() + c);
+    rects.push_back(Rect::FromBox(chair.seat_box(), grow + extra[source], source));
+    if (chair.back_height > 0.0) rects.push_back(Rect::FromBox(chair.back_box(), grow + extra[source], source));
+  }
+  return rects;
+}
+
+std::string SourceName(const Scene& scene, int source) {
+  if (source < int(scene.obstacles.size())) {
+    const Obstacle& o = scene.obstacles[source];
+    return std::string(o.kind == ObstacleKind::kBlocking ? "obstacle" : "overhead obstacle") + " '" + o.name + "' (" + o.where + ")";
+  }
+  const SceneChair& c = scene.chairs[source - scene.obstacles.size()];
+  return "chair '" + c.name + "' (" + c.where + ")";
+}
+
+Status Planner::CheckFree(const Vec2& p, const std::vector<Rect>& rects, const std::string& what) {
+  for (const Rect& r : rects) {
+    if (!r.Inside(p)) continue;
+    const Rect raw = Rect::FromBox(r.source < int(scene_.obstacles.size())
+                                       ? scene_.obstacles[r.source].box
+                                       : scene_.chairs[r.source - scene_.obstacles.size()].seat_box(),
+                                   0.0, r.source);
+    const double d = raw.Distance(p);
+    return MakeError(ErrorCode::kInfeasible,
+                     scene_.source + ": " + what + " " + Point(p) +
+                         (d <= 0.0 ? " is inside " + SourceName(scene_, r.source)
+                                   : " is " + Metres(d) + " from " + SourceName(scene_, r.source)) +
+                         "; the body needs " + Metres(radius_) + " around it (half-width " + Metres(half_width_) +
+                         " + margin " + Metres(scene_.margin) + ")");
+  }
+  return {};
+}
+
+// the path through `points` (start, waypoints, goal) around `rects`
+Expected<std::vector<Vec2>> Planner::Route(const std::vector<Vec2>& points, const std::vector<Rect>& rects,
+                                           const std::vector<Rect>& all_rects) {
+  std::vector<Vec2> path;
+  for (std::size_t i = 0; i + 1 < points.size(); ++i) {
+    auto leg = ShortestPath(points[i], points[i + 1], rects);
+    if (!leg) {
+      std::string message = scene_.source + ": no route from " + Point(points[i]) + " to " + Point(points[i + 1]) +
+                            " keeps the body's " + Metres(radius_) + " (half-width + margin) from the obstacles";
+      // is it an overhang too low for any crouch?
+      std::vector<Rect> without_low;
+      for (const Rect& r : rects) {
+        const bool low = r.source < int(scene_.obstacles.size()) &&
+                         scene_.obstacles[r.source].kind == ObstacleKind::kOverhead;
+        if (!low) without_low.push_back(r);
+      }
+      (void)all_rects;
+      if (without_low.size() < rects.size()) {
+        if (auto under = ShortestPath(points[i], points[i + 1], without_low)) {
+          for (std::size_t k = 0; k + 1 < under->size(); ++k) {
+            if (const Rect* low = Blocker(rects, (*under)[k], (*under)[k + 1])) {
+              message += "; the way passes under " + too_low_[low->source];
+              break;
+            }
+          }
+        }
+      }
+      return MakeError(ErrorCode::kInfeasible, message);
+    }
+    path.insert(path.end(), leg->begin() + (path.empty() ? 0 : 1), leg->end());
+  }
+  return Simplify(path);
+}
+
+const CrouchSample& Planner::Sample(double hip_height) {
+  const long key = std::lround(hip_height * 1e5);
+  auto it = samples_.find(key);
+  if (it != samples_.end()) return it->second;
+  std::vector<ParamSetting> settings = SettingsOf("crouch-walk").values;
+  settings.push_back({"hip_height", FormatExact(hip_height)});
+  settings.push_back({"steps", "1"});
+  if (!SettingsOf("crouch-walk").Has("step_length")) {
+    settings.push_back({"step_length", FormatExact(0.40 * Scale())});
+  }
+  auto clip = GenerateMotion("crouch-walk", skeleton_, settings, Trial());
+  CrouchSample s;
+  if (clip) {
+    s.ok = true;
+    std::array<Capsule, kMaxCapsules> buffer;
+    const std::span<Capsule> caps(buffer.data(), std::size_t(capsules_.size()));
+    for (const ClipFrame& f : clip->frames) {
+      PoseCapsules(capsules_, f.model, caps);
+      s.top = std::max(s.top, CapsulesTop(caps));
+    }
+  }
+  return samples_.emplace(key, s).first->second;
+}
+
+// the highest crouch whose top clears `clearance` by the margin: the top falls with the hip
+// height about one for one (a little faster, the trunk leans more), so a few secant steps find it
+Expected<double> Planner::HipHeightFor(double clearance, const std::string& under) {
+  const long key = std::lround(clearance * 1e5);
+  if (auto it = hip_heights_.find(key); it != hip_heights_.end()) return it->second;
+  const double target = clearance - scene_.margin;
+  const double highest = skeleton_.root_rest_position.y() - 0.03;
+  std::optional<double> found;
+  double h = std::min(highest, highest - (skeleton_.stature - target));
+  double previous_h = -1.0, previous_top = 0.0;
+  std::optional<double> lowest_bad;  // a hip height too deep for the crouch
+  for (int iteration = 0; iteration < 12 && !found; ++iteration) {
+    const CrouchSample& sample = Sample(h);
+    if (!sample.ok) {
+      lowest_bad = h;
+      // too deep: the crouch does not work here; the lowest that works decides
+      double good = highest;
+      while (!Sample(good).ok && good > h + 0.05) good -= 0.05;
+      if (!Sample(good).ok) {
+        return MakeError(ErrorCode::kInfeasible, under + ": crouch-walk does not work for this body at any hip height from " +
+                                                     Metres(h) + " to " + Metres(highest));
+      }
+      double bad = h;
+      while (good - bad > 0.002) {
+        const double mid = 0.5 * (good + bad);
+        (Sample(mid).ok ? good : bad) = mid;
+      }
+      if (Sample(good).top > target) {
+        return MakeError(ErrorCode::kInfeasible,
+                         under + ": underside at " + Metres(clearance) + " is lower than the lowest crouch needs (" +
+                             Metres(Sample(good).top + scene_.margin) + ": the body's top at " + Metres(Sample(good).top) +
+                             " crouch-walking at hip_height " + Metres(good) + " + margin " + Metres(scene_.margin) + ")");
+      }
+      h = good;
+      continue;
+    }
+    const double miss = target - sample.top;  // > 0: room to spare
+    if (miss >= 0.0 && (miss < 0.003 || h >= highest - 1e-9)) {
+      found = h;
+      break;
+    }
+    double slope = 1.3;
+    if (previous_h >= 0.0 && std::abs(h - previous_h) > 1e-4) slope = std::clamp((sample.top - previous_top) / (h - previous_h), 0.5, 3.0);
+    previous_h = h;
+    previous_top = sample.top;
+    double next = h + (miss - 0.001) / slope;
+    if (lowest_bad) next = std::max(next, *lowest_bad + 0.002);
+    h = std::min(highest, next);
+  }
+  if (!found) {
+    // the secant did not settle: take the highest sample that clears
+    for (const auto& [k, sample] : samples_) {
+      if (sample.ok && sample.top <= target && (!found || k * 1e-5 > *found)) found = k * 1e-5;
+    }
+    if (!found) return MakeError(ErrorCode::kInfeasible, under + ": no crouch found under " + Metres(clearance));
+  }
+  hip_heights_[key] = *found;
+  return *found;
+}
+
+// how far from the feet the body reaches, horizontally, with any part that comes within the margin
+// of `clearance`, while squatting to `hip_height` (and rising from it: the same frames)
+double Planner::TransitionReach(double hip_height, double clearance) {
+  const auto key = std::make_pair(int(std::lround(hip_height * 1000)), int(std::lround(clearance * 1000)));
+  if (auto it = reaches_.find(key); it != reaches_.end()) return it->second;
+  std::vector<ParamSetting> settings = SettingsOf("squat").values;
+  settings.push_back({"hip_height", FormatExact(hip_height)});
+  const Settings& crouch = SettingsOf("crouch-walk");
+  for (const char* name : {"ankle_dorsiflexion", "arm_flexion"}) {
+    if (auto v = crouch.Number(name)) settings.push_back({name, FormatExact(*v)});
+  }
+  double reach = radius_;
+  if (auto clip = GenerateMotion("squat", skeleton_, settings, Trial())) {
+    std::array<Capsule, kMaxCapsules> buffer;
+    const std::span<Capsule> caps(buffer.data(), std::size_t(capsules_.size()));
+    for (const ClipFrame& f : clip->frames) {
+      PoseCapsules(capsules_, f.model, caps);
+      for (const Capsule& c : caps) {
+        if (std::max(c.a.y(), c.b.y()) + c.radius < clearance - scene_.margin) continue;
+        for (const Vec3& p : {c.a, c.b}) reach = std::max(reach, Vec2(p.x(), p.z()).norm() + c.radius + scene_.margin);
+      }
+    }
+  }
+  reaches_[key] = reach;
+  return reach;
+}
+
+// lowest underside of the overhead obstacles within the body's reach of a -> b (+inf when none)
+double Planner::WalkClearance(const Vec2& a, const Vec2& b, std::string* under) {
+  double clearance = kInf;
+  for (std::size_t i = 0; i < scene_.obstacles.size(); ++i) {
+    const Obstacle& o = scene_.obstacles[i];
+    if (o.kind != ObstacleKind::kOverhead) continue;
+    const Rect r = Rect::FromBox(o.box, radius_, int(i));
+    const auto [t0, t1] = r.Clip(a, b);
+    if ((t1 - t0) * (b - a).norm() > 1e-6 && o.underside() < clearance) {
+      clearance = o.underside();
+      *under = "'" + o.name + "'";
+    }
+  }
+  return clearance;
+}
+
+// the stretches of a -> b that need a crouch, merged where they come too close to stand between
+std::vector<Crouch> Planner::CrouchesAlong(const Vec2& a, const Vec2& b) {
+  const double length = (b - a).norm();
+  std::vector<Crouch> crouches;
+  for (std::size_t i = 0; i < scene_.obstacles.size(); ++i) {
+    const Obstacle& o = scene_.obstacles[i];
+    if (!LowOverhead(o)) continue;
+    const Rect body = Rect::FromBox(o.box, radius_ + extra_[i], int(i));
+    const auto [t0, t1] = body.Clip(a, b);
+    if (t0 >= t1) continue;
+    Crouch c;
+    c.clearance = o.underside();
+    c.under = "'" + o.name + "'";
+    c.from = t0 * length;
+    c.to = t1 * length;
+    crouches.push_back(c);
+  }
+  std::sort(crouches.begin(), crouches.end(), [](const Crouch& x, const Crouch& y) { return x.from < y.from; });
+  return crouches;
+}
+
+Status Planner::AddMotion(SequenceBuilder* builder, const std::string& motion, std::vector<ParamSetting> settings,
+                          const std::string& why) {
+  const Vec3 start = builder->position();
+  const double heading = builder->heading();
+  std::vector<ParamSetting> all = SettingsOf(motion).values;
+  all.insert(all.end(), settings.begin(), settings.end());
+  auto part = builder->Add({motion, all, "plan: " + motion + " " + std::to_string(planned_.size() + 1)});
+  if (!part) return part.error();
+  PlannedMotion m;
+  m.motion = motion;
+  m.parameters = (*part)->motions.front().parameters;
+  m.first_frame = planned_.empty() ? 0 : planned_.back().last_frame;
+  m.last_frame = m.first_frame + int((*part)->frames.size()) - 1;
+  m.start_position = Vec2(start.x(), start.z());
+  m.end_position = Vec2(builder->position().x(), builder->position().z());
+  m.start_heading = heading;
+  m.end_heading = builder->heading();
+  m.reason = why;
+  planned_.push_back(m);
+  return {};
+}
+
+Status Planner::AddTurn(SequenceBuilder* builder, double heading, const std::string& why, const Crouch* crouched) {
+  const double delta = WrapAngle(heading - builder->heading());
+  if (std::abs(delta) < kTurnThreshold) return {};
+  if (crouched != nullptr) {
+    std::vector<ParamSetting> settings = CrouchPosture(crouched->hip_height);
+    settings.push_back({"angle", FormatExact(RadiansToDegrees(delta))});
+    return AddMotion(builder, "crouch-turn", settings,
+                     why + ", " + CrouchWhy(*crouched) + ": heading " + Degrees(WrapAngle(builder->heading())) + " -> " +
+                         Degrees(WrapAngle(heading)));
+  }
+  // standing to turn: nothing low overhead
+  const Vec2 here(builder->position().x(), builder->position().z());
+  if (UnderLow(here)) {
+    for (std::size_t i = 0; i < scene_.obstacles.size(); ++i) {
+      const Obstacle& o = scene_.obstacles[i];
+      if (!LowOverhead(o) || !Rect::FromBox(o.box, radius_ + extra_[i], int(i)).Inside(here)) continue;
+      return MakeError(ErrorCode::kInfeasible,
+                       scene_.source + ": the path turns at " + Point(here) + " under " + SourceName(scene_, int(i)) +
+                           " (underside " + Metres(o.underside()) + ", standing needs " + Metres(StandingNeed()) +
+                           "): the character would have to stand there to turn");
+    }
+  }
+  return AddMotion(builder, "turn", {{"angle", FormatExact(RadiansToDegrees(delta))}},
+                   why + ": heading " + Degrees(WrapAngle(builder->heading())) + " -> " + Degrees(WrapAngle(heading)));
+}
+
+Status Planner::AddWalk(SequenceBuilder* builder, double length, const std::string& why) {
+  if (length < 1e-4) return {};
+  if (length < kMinWalkStep) {
+    notes_.push_back("a walk of " + Metres(length) + " at " + Point(Vec2(builder->position().x(), builder->position().z())) +
+                     " is shorter than the shortest step (" + Metres(kMinWalkStep) + ") and was left out");
+    return {};
+  }
+  const Settings& walk = SettingsOf("walk");
+  const double preferred = walk.Number("step_length").value_or(0.65 * Scale());
+  const double standing = RadiansToDegrees(WalkStandingAngle(skeleton_));
+  const double leg = WalkLegLength(skeleton_);
+  const int n0 = std::max(1, int(std::lround(length / preferred)));
+  Error last;
+  for (int k = 0; k < 8; ++k) {
+    const int n = n0 + ((k % 2 == 1) ? (k + 1) / 2 : -(k / 2));
+    if (n < 1) continue;
+    const double s = length / n;
+    if (s < kMinWalkStep || s > kMaxWalkStep * Scale()) continue;
+    std::vector<ParamSetting> settings = {{"steps", std::to_string(n)}, {"step_length", FormatExact(s)}};
+    // short steps: the leg angles and the heel's lift come down with the angle between the legs
+    const double half = RadiansToDegrees(std::asin(std::min(1.0, s / (2.0 * leg))));
+    const double forward = walk.Number("forward_angle").value_or(8.0);
+    const double backward = walk.Number("backward_angle").value_or(12.0);
+    if (forward >= half - 0.5 && !walk.Has("forward_angle")) {
+      settings.push_back({"forward_angle", FormatExact(standing + 0.5 * (half - standing))});
+    }
+    if (backward >= half - 0.5 && !walk.Has("backward_angle")) settings.push_back({"backward_angle", FormatExact(0.75 * half)});
+    if (s < 0.4 && !walk.Has("step_height")) settings.push_back({"step_height", FormatExact(std::max(0.02, 0.2 * s))});
+    const Status added =
+        AddMotion(builder, "walk", settings, why + "; " + Steps(n) + " of " + FormatFixed(s, 3) + " m fit " + Metres(length));
+    if (added) return {};
+    last = added.error();
+    if (std::getenv("IMHAP_DEBUG_PLAN")) std::fprintf(stderr, "walk n=%d: %s\n", n, last.message.c_str());
+  }
+  return MakeError(ErrorCode::kInfeasible, scene_.source + ": no walk covers " + Metres(length) + " from " +
+                                               Point(Vec2(builder->position().x(), builder->position().z())) +
+                                               (last.message.empty() ? "" : ": " + last.message));
+}
+
+std::string Planner::CrouchWhy(const Crouch& crouch) const {
+  return "under " + crouch.under + " (underside " + Metres(crouch.clearance) + "; standing needs " +
+         Metres(StandingNeed()) + ")";
+}
+
+std::vector<ParamSetting> Planner::CrouchPosture(double hip_height) {
+  const Settings& settings = SettingsOf("crouch-walk");
+  std::vector<ParamSetting> posture = {{"hip_height", FormatExact(hip_height)}};
+  for (const char* name : {"ankle_dorsiflexion", "arm_flexion"}) {
+    if (auto v = settings.Number(name)) posture.push_back({name, FormatExact(*v)});
+  }
+  return posture;
+}
+
+Status Planner::AddCrouchWalk(SequenceBuilder* builder, double length, const Crouch& crouch) {
+  if (length < kShortestCrouch) return {};
+  const std::string why = CrouchWhy(crouch);
+  const double preferred = SettingsOf("crouch-walk").Number("step_length").value_or(0.40 * Scale());
+  const int n0 = std::max(1, int(std::lround(length / preferred)));
+  Error last;
+  for (int k = 0; k < 8; ++k) {
+    const int n = n0 + ((k % 2 == 1) ? (k + 1) / 2 : -(k / 2));
+    if (n < 1) continue;
+    const double s = length / n;
+    if ((s < kMinCrouchStep && n > 1) || s > kMaxCrouchStep * Scale()) continue;
+    std::vector<ParamSetting> settings = CrouchPosture(crouch.hip_height);
+    settings.push_back({"steps", std::to_string(n)});
+    settings.push_back({"step_length", FormatExact(s)});
+    const Status added = AddMotion(builder, "crouch-walk", settings,
+                                   why + ": hip_height " + Metres(crouch.hip_height) + " keeps the body's top " +
+                                       Metres(scene_.margin) + " under it; " + Steps(n) + " of " +
+                                       FormatFixed(s, 3) + " m fit " + Metres(length));
+    if (added) return {};
+    last = added.error();
+  }
+  return MakeError(ErrorCode::kInfeasible, scene_.source + ": no crouch-walk covers " + Metres(length) + " under " +
+                                               crouch.under + (last.message.empty() ? "" : ": " + last.message));
+}
+
+// time to follow a path, for choosing between routes: walking, crouching and their transitions
+double Planner::EstimateTime(const std::vector<Vec2>& path) {
+  const double walk_speed = 0.65 * 110.0 / 60.0, crouch_speed = 0.40 * 90.0 / 60.0;
+  double time = 0.0;
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    const double length = (path[i + 1] - path[i]).norm();
+    double crouched = 0.0;
+    for (const Crouch& c : CrouchesAlong(path[i], path[i + 1])) {
+      crouched += c.to - c.from + 1.0;  // the transitions reach about 0.5 m either side
+      time += 3.0;                      // squat and rise
+    }
+    crouched = std::min(crouched, length);
+    time += (length - crouched) / walk_speed + crouched / crouch_speed;
+    if (i > 0) {
+      const Vec2 d0 = path[i] - path[i - 1], d1 = path[i + 1] - path[i];
+      const double turn = std::abs(WrapAngle(DirectionHeading(d1) - DirectionHeading(d0)));
+      time += std::ceil(turn / DegreesToRadians(45.0) - 1e-9) * 0.9;
+    }
+  }
+  return time;
+}
+
+
+
+// is standing at p under a low overhead obstacle?
+bool Planner::UnderLow(const Vec2& p) const {
+  for (std::size_t i = 0; i < scene_.obstacles.size(); ++i) {
+    const Obstacle& o = scene_.obstacles[i];
+    if (LowOverhead(o) && Rect::FromBox(o.box, radius_ + extra_[i], int(i)).Inside(p)) return true;
+  }
+  return false;
+}
+
+Expected<Plan> Planner::Run() {
+  if (Status v = Validate(); !v) return v.error();
+  if (Status fps = CheckFps(GenerateOptions{scene_.fps}); !fps) return MakeError(fps.error().code, scene_.source + ": fps: " + fps.error().message);
+  half_width_ = BodyHalfWidth(capsules_, skeleton_);
+  radius_ = half_width_ + scene_.margin;
+  extra_.assign(scene_.obstacles.size() + scene_.chairs.size(), 0.0);
+  lower_.assign(scene_.obstacles.size(), 0.0);
+  Stamp("setup");
+  // which low overhead obstacles a crouch gets under at all
+  too_low_.assign(scene_.obstacles.size(), std::string());
+  for (std::size_t i = 0; i < scene_.obstacles.size(); ++i) {
+    if (!LowOverhead(scene_.obstacles[i])) continue;
+    auto h = HipHeightFor(scene_.obstacles[i].underside(), SourceName(scene_, int(i)));
+    if (!h) too_low_[i] = h.error().message;
+  }
+
+  // where the character first and last stands, and the points the route must pass
+  const Vec2* start_chair_exit = nullptr;
+  Vec2 first = scene_.start.position, exit_point, approach_point, last;
+  double first_heading = scene_.start.heading;
+  const SceneChair* start_chair = nullptr;
+  const SceneChair* goal_chair = nullptr;
+  if (scene_.start.seated_on) {
+    start_chair = scene_.FindChair(*scene_.start.seated_on);
+    if (start_chair == nullptr) {
+      return MakeError(ErrorCode::kNotFound, scene_.source + ": start.seated_on: no chair named '" + *scene_.start.seated_on + "'");
+    }
+    auto edge = ChairEdge(*start_chair, "stand-up");
+    if (!edge) return edge.error();
+    first = start_chair->front_edge() - *edge * HeadingDirection(start_chair->facing);
+    first_heading = start_chair->facing;
+  }
+  if (scene_.goal.sit_on) {
+    goal_chair = scene_.FindChair(*scene_.goal.sit_on);
+    if (goal_chair == nullptr) {
+      return MakeError(ErrorCode::kNotFound, scene_.source + ": goal.sit_on: no chair named '" + *scene_.goal.sit_on + "'");
+    }
+    auto edge = ChairEdge(*goal_chair, "sit-down");
+    if (!edge) return edge.error();
+    last = goal_chair->front_edge() - *edge * HeadingDirection(goal_chair->facing);
+  } else {
+    last = scene_.goal.position;
+  }
+  (void)start_chair_exit;
+
+  for (int attempt = 0;; ++attempt) {
+    const std::vector<Rect> rects = BlockingRects(false, radius_, extra_);
+    // a chair is left (and approached) straight out of its front, far enough to be clear of it
+    auto way_out = [&](const SceneChair& chair, const Vec2& feet, const std::string& what) -> Expected<Vec2> {
+      const int source = int(scene_.obstacles.size() + (&chair - scene_.chairs.data()));
+      const double in_front = (feet - chair.position).dot(HeadingDirection(chair.facing));
+      const double clear = 0.5 * chair.seat_depth + radius_ + extra_[source] + 0.01 - in_front;
+      const Vec2 out = feet + std::max(clear, 2.0 * kMinWalkStep) * HeadingDirection(chair.facing);
+      if (const Rect* r = Blocker(rects, feet, out, source)) {
+        return MakeError(ErrorCode::kInfeasible, scene_.source + ": " + what + " chair '" + chair.name + "' (" + chair.where +
+                                                     "): the way in front of it, " + Point(feet) + " to " + Point(out) +
+                                                     ", is blocked by " + SourceName(scene_, r->source));
+      }
+      return out;
+    };
+    std::vector<Vec2> points;
+    if (start_chair != nullptr) {
+      auto out = way_out(*start_chair, first, "start: standing up from");
+      if (!out) return out.error();
+      exit_point = *out;
+      points.push_back(exit_point);
+    } else {
+      if (Status free = CheckFree(first, rects, "start"); !free) return free.error();
+      points.push_back(first);
+    }
+    for (std::size_t i = 0; i < scene_.waypoints.size(); ++i) {
+      if (Status free = CheckFree(scene_.waypoints[i], rects, "waypoints[" + std::to_string(i) + "]"); !free) return free.error();
+      points.push_back(scene_.waypoints[i]);
+    }
+    if (goal_chair != nullptr) {
+      auto out = way_out(*goal_chair, last, "goal: sitting down on");
+      if (!out) return out.error();
+      approach_point = *out;
+      points.push_back(approach_point);
+    } else {
+      if (Status free = CheckFree(last, rects, "goal"); !free) return free.error();
+      points.push_back(last);
+    }
+    // standing at the start and the goal needs the standing clearance
+    for (const auto& [p, what] : {std::pair{first, std::string("start")}, std::pair{last, std::string("goal")}}) {
+      for (std::size_t i = 0; i < scene_.obstacles.size(); ++i) {
+        const Obstacle& o = scene_.obstacles[i];
+        if (LowOverhead(o) && Rect::FromBox(o.box, radius_, int(i)).Inside(p)) {
+          return MakeError(ErrorCode::kInfeasible, scene_.source + ": " + what + " " + Point(p) + " is under " +
+                                                       SourceName(scene_, int(i)) + " (underside " + Metres(o.underside()) +
+                                                       "), too low to stand: standing needs " + Metres(StandingNeed()));
+        }
+      }
+    }
+
+    // under the overhead obstacles, or around them: the quicker
+    Stamp("crouch heights, points");
+    auto under = Route(points, rects, rects);
+    if (!under) return under.error();
+    std::vector<Vec2> route = *under;
+    std::string choice = "shortest route (" + Metres(0) + ")";
+    const bool any_low = std::any_of(scene_.obstacles.begin(), scene_.obstacles.end(), [&](const Obstacle& o) {
+      return LowOverhead(o) && too_low_[&o - scene_.obstacles.data()].empty();
+    });
+    const auto total_length = [](const std::vector<Vec2>& path) {
+      double length = 0.0;
+      for (std::size_t i = 0; i + 1 < path.size(); ++i) length += (path[i + 1] - path[i]).norm();
+      return length;
+    };
+    const double time_under = EstimateTime(route);
+    choice = "one route: " + Metres(total_length(route)) + ", about " + FormatFixed(time_under, 1) + " s";
+    if (any_low) {
+      const std::vector<Rect> around_rects = BlockingRects(true, radius_, extra_);
+      auto around = Route(points, around_rects, around_rects);
+      if (around) {
+        const double time_around = EstimateTime(*around);
+        const std::string both = "under the overhead obstacles " + Metres(total_length(route)) + " in about " +
+                                 FormatFixed(time_under, 1) + " s, around them " + Metres(total_length(*around)) +
+                                 " in about " + FormatFixed(time_around, 1) + " s";
+        if (time_around <= time_under) {
+          route = *around;
+          choice = "around the overhead obstacles, the quicker: " + both;
+        } else {
+          choice = "under the overhead obstacles, the quicker: " + both;
+        }
+      } else {
+        choice = "under the overhead obstacles: there is no way around them";
+      }
+    }
+    std::vector<Vec2> path;
+    if (start_chair != nullptr) path.push_back(first);
+    path.insert(path.end(), route.begin(), route.end());
+    if (goal_chair != nullptr) path.push_back(last);
+    path = Simplify(path);
+    if (std::getenv("IMHAP_DEBUG_PLAN")) {
+      for (const Vec2& p : path) std::fprintf(stderr, "path %s\n", Point(p).c_str());
+    }
+
+    Stamp("routes");
+    auto plan = Generate(path, start_chair, goal_chair, first, first_heading);
+    if (!plan) return plan.error();
+    plan->route_choice = choice;
+    plan->goal = last;
+    if (plan->collisions.min_distance >= scene_.margin - 1e-6) return plan;
+    // too close somewhere: keep further from that obstacle and plan again
+    const CollisionReport& hit = plan->collisions;
+    int source = -1;
+    for (std::size_t i = 0; i < scene_.obstacles.size(); ++i) {
+      if (scene_.obstacles[i].name == hit.object) source = int(i);
+    }
+    for (std::size_t c = 0; c < scene_.chairs.size(); ++c) {
+      if (hit.object == scene_.chairs[c].name || hit.object == scene_.chairs[c].name + " backrest") {
+        source = int(scene_.obstacles.size() + c);
+      }
+    }
+    std::string motion;
+    for (const PlannedMotion& m : plan->motions) {
+      if (hit.frame >= m.first_frame && hit.frame <= m.last_frame) motion = m.motion;
+    }
+    if (attempt >= 3 || source < 0) {
+      return MakeError(ErrorCode::kInfeasible,
+                       scene_.source + ": the motion comes " +
+                           (hit.min_distance < 0 ? Metres(-hit.min_distance) + " into " : "within " + Metres(hit.min_distance) + " of ") +
+                           (source >= 0 ? SourceName(scene_, source) : "'" + hit.object + "'") + " at frame " +
+                           std::to_string(hit.frame) + " (" + motion + ", " + hit.segment + "); the margin is " +
+                           Metres(scene_.margin));
+    }
+    const double shortfall = scene_.margin - hit.min_distance + 0.02;
+    extra_[source] += shortfall;
+    if (source < int(scene_.obstacles.size()) && scene_.obstacles[source].kind == ObstacleKind::kOverhead &&
+        motion == "crouch-walk") {
+      lower_[source] += shortfall;
+    }
+    notes_.push_back("attempt " + std::to_string(attempt + 1) + ": the " + motion + " at frame " + std::to_string(hit.frame) +
+                     " came within " + Metres(hit.min_distance) + " of '" + hit.object + "' (" + hit.segment +
+                     "); planned again keeping " + Metres(shortfall) + " further from it");
+  }
+}
+
+// One straight piece of the path, walked or crouched.
+struct Piece {
+  int segment = 0;
+  double from = 0.0, to = 0.0;  // m along the segment
+  bool crouched = false;
+  Crouch crouch;
+  int run = -1;  // crouched pieces joined across corners share a run (one squat, one rise, one depth)
+};
+
+Expected<Plan> Planner::Generate(const std::vector<Vec2>& path, const SceneChair* start_chair,
+                                 const SceneChair* goal_chair, const Vec2& first, double first_heading) {
+  planned_.clear();
+  stretches_.clear();
+  std::vector<std::string> notes = notes_;
+  notes_.clear();
+
+  // the crouched stretches, in distance along the whole path: for every low overhead obstacle, each
+  // stretch where the body meets it, widened to the stretch of the path around it from which
+  // squatting and rising do not reach it (through corners too: the character then turns crouched);
+  // merged where there is no room to stand up between them
+  std::vector<double> at(path.size(), 0.0);  // path distance of each corner
+  for (std::size_t i = 1; i < path.size(); ++i) at[i] = at[i - 1] + (path[i] - path[i - 1]).norm();
+  const double total = at.back();
+  // the parts of the path inside a rectangle, as merged path-distance intervals
+  auto inside = [&](const Rect& r) {
+    std::vector<std::pair<double, double>> parts;
+    for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+      const double length = at[i + 1] - at[i];
+      if (length < 1e-12) continue;
+      const auto [t0, t1] = r.Clip(path[i], path[i + 1]);
+      if (t0 >= t1) continue;
+      const double lo = at[i] + t0 * length, hi = at[i] + t1 * length;
+      if (!parts.empty() && lo <= parts.back().second + 1e-9) {
+        parts.back().second = std::max(parts.back().second, hi);
+      } else {
+        parts.push_back({lo, hi});
+      }
+    }
+    return parts;
+  };
+  std::vector<Crouch> crouches;
+  for (std::size_t k = 0; k < scene_.obstacles.size(); ++k) {
+    const Obstacle& o = scene_.obstacles[k];
+    if (!LowOverhead(o)) continue;
+    const std::vector<std::pair<double, double>> must = inside(Rect::FromBox(o.box, radius_ + extra_[k], int(k)));
+    if (must.empty()) continue;
+    auto h = HipHeightFor(o.underside() - lower_[k], SourceName(scene_, int(k)));
+    if (!h) return MakeError(h.error().code, scene_.source + ": " + h.error().message);
+    const double reach = TransitionReach(*h, o.underside());
+    const std::vector<std::pair<double, double>> zone = inside(Rect::FromBox(o.box, reach + extra_[k], int(k)));
+    for (const auto& [lo, hi] : must) {
+      Crouch c;
+      c.from = lo;
+      c.to = hi;
+      for (const auto& [zlo, zhi] : zone) {
+        if (zlo <= lo + 1e-9 && zhi >= hi - 1e-9) {
+          c.from = zlo;
+          c.to = zhi;
+        }
+      }
+      c.clearance = o.underside();
+      c.under = "'" + o.name + "'";
+      c.hip_height = *h;
+      crouches.push_back(c);
+    }
+  }
+  std::sort(crouches.begin(), crouches.end(), [](const Crouch& x, const Crouch& y) { return x.from < y.from; });
+  std::vector<Crouch> runs;
+  for (const Crouch& c : crouches) {
+    if (!runs.empty() && c.from < runs.back().to + 2.0 * kMinWalkStep) {
+      Crouch& m = runs.back();
+      m.to = std::max(m.to, c.to);
+      m.clearance = std::min(m.clearance, c.clearance);
+      m.hip_height = std::min(m.hip_height, c.hip_height);
+      if (m.under.find(c.under) == std::string::npos) m.under += " and " + c.under;
+    } else {
+      runs.push_back(c);
+    }
+  }
+  // no walk shorter than the shortest step before or after a crouch: crouch from the corner (or
+  // the start) instead, or on to it
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    Crouch& c = runs[r];
+    c.from = std::max(0.0, c.from);
+    c.to = std::min(total, c.to);
+    const double before = r == 0 ? 0.0 : runs[r - 1].to;
+    for (std::size_t i = 0; i < path.size(); ++i) {
+      if (at[i] >= before - 1e-9 && at[i] < c.from && c.from - at[i] < kMinWalkStep) c.from = at[i];
+      if (at[i] > c.to && at[i] - c.to < kMinWalkStep) c.to = at[i];
+    }
+    if (c.from - before < kMinWalkStep) c.from = before;
+    if (total - c.to < kMinWalkStep) c.to = total;
+  }
+  // the pieces: each segment split where a crouch begins or ends
+  std::vector<Piece> pieces;
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    const double length = at[i + 1] - at[i];
+    if (length < 1e-9) continue;
+    std::vector<double> cuts = {0.0, length};
+    for (const Crouch& c : runs) {
+      for (double d : {c.from, c.to}) {
+        if (d > at[i] + 1e-9 && d < at[i + 1] - 1e-9) cuts.push_back(d - at[i]);
+      }
+    }
+    std::sort(cuts.begin(), cuts.end());
+    for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
+      Piece piece{int(i), cuts[k], cuts[k + 1], false, {}, -1};
+      const double middle = at[i] + 0.5 * (cuts[k] + cuts[k + 1]);
+      for (std::size_t r = 0; r < runs.size(); ++r) {
+        if (middle > runs[r].from && middle < runs[r].to) {
+          piece.crouched = true;
+          piece.crouch = runs[r];
+          piece.run = int(r);
+        }
+      }
+      pieces.push_back(piece);
+    }
+  }
+  const std::vector<Crouch>& run_crouch = runs;
+
+  SequenceBuilder builder(skeleton_, Trial(), GroundToWorld(first), first_heading);
+  auto here = [&] { return Vec2(builder.position().x(), builder.position().z()); };
+  if (start_chair != nullptr) {
+    if (Status s = AddMotion(&builder, "stand-up", {{"chair_height", FormatExact(start_chair->seat_height)}},
+                             "the start: seated on chair '" + start_chair->name + "'");
+        !s) {
+      return MakeError(s.error().code, start_chair->where + ": " + s.error().message);
+    }
+  }
+  int crouched_run = -1;  // the run the character is crouched in, or -1 standing
+  for (std::size_t k = 0; k < pieces.size(); ++k) {
+    const Piece& piece = pieces[k];
+    const Vec2 a = path[piece.segment], b = path[piece.segment + 1];
+    const Vec2 direction = (b - a).normalized();
+    const Vec2 end = a + piece.to * direction;
+    // stand up out of a crouch that ends here
+    if (crouched_run >= 0 && piece.run != crouched_run) {
+      if (Status s = AddMotion(&builder, "rise", CrouchPosture(run_crouch[crouched_run].hip_height),
+                               "after the crouched stretch " + CrouchWhy(run_crouch[crouched_run]));
+          !s) {
+        return s.error();
+      }
+      crouched_run = -1;
+    }
+    // a segment's first piece turns onto it (from where the character actually is)
+    if (k == 0 || pieces[k - 1].segment != piece.segment) {
+      const Vec2 toward = b - here();
+      if (toward.norm() > 1e-4) {
+        const std::string why = k == 0 ? "the start: turning onto the path" : "a corner of the path at " + Point(here());
+        if (Status s = AddTurn(&builder, DirectionHeading(toward), why, crouched_run >= 0 ? &run_crouch[crouched_run] : nullptr);
+            !s) {
+          return s.error();
+        }
+      }
+    }
+    const double length = (end - here()).dot(HeadingDirection(builder.heading()));
+    PlanStretch stretch;
+    stretch.from = here();
+    stretch.to = end;
+    if (piece.crouched) {
+      const Crouch& run = run_crouch[piece.run];
+      if (crouched_run < 0) {
+        if (Status s = AddMotion(&builder, "squat", CrouchPosture(run.hip_height), "before the crouched stretch " + CrouchWhy(run));
+            !s) {
+          return s.error();
+        }
+        crouched_run = piece.run;
+      }
+      stretch.crouched = true;
+      stretch.clearance = piece.crouch.clearance;
+      stretch.under = piece.crouch.under;
+      stretch.hip_height = run.hip_height;
+      stretch.reason = "crouch-walk: under " + piece.crouch.under + " at " + Metres(piece.crouch.clearance) +
+                       " a standing body (" + Metres(skeleton_.stature) + " + margin " + Metres(scene_.margin) +
+                       ") does not fit";
+      stretches_.push_back(stretch);
+      Crouch c = piece.crouch;
+      c.hip_height = run.hip_height;
+      if (Status s = AddCrouchWalk(&builder, length, c); !s) return s.error();
+    } else {
+      std::string under;
+      const double clearance = WalkClearance(stretch.from, end, &under);
+      stretch.clearance = clearance;
+      stretch.under = under;
+      stretch.reason = std::isinf(clearance) ? "walk: nothing overhead"
+                                             : "walk: the lowest overhead obstacle, " + under + ", is at " + Metres(clearance) +
+                                                   ", above the standing body's " + Metres(skeleton_.stature) + " + margin " +
+                                                   Metres(scene_.margin);
+      stretches_.push_back(stretch);
+      if (Status s = AddWalk(&builder, length, stretch.reason); !s) return s.error();
+    }
+  }
+  if (crouched_run >= 0) {
+    if (Status s = AddMotion(&builder, "rise", CrouchPosture(run_crouch[crouched_run].hip_height),
+                             "after the crouched stretch " + CrouchWhy(run_crouch[crouched_run]));
+        !s) {
+      return s.error();
+    }
+  }
+  if (goal_chair != nullptr) {
+    if (Status s = AddTurn(&builder, goal_chair->facing, "the goal: turning the back to chair '" + goal_chair->name + "'"); !s) {
+      return s.error();
+    }
+    if (Status s = AddMotion(&builder, "sit-down", {{"chair_height", FormatExact(goal_chair->seat_height)}},
+                             "the goal: sitting down on chair '" + goal_chair->name + "'");
+        !s) {
+      return MakeError(s.error().code, goal_chair->where + ": " + s.error().message);
+    }
+  } else if (scene_.goal.heading) {
+    if (Status s = AddTurn(&builder, *scene_.goal.heading, "the goal: facing the heading asked for"); !s) return s.error();
+  }
+  Plan plan;
+  plan.path_method = "visibility graph over the corners of the obstacles' footprints grown by the clearance radius, A*";
+  plan.path = path;
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) plan.path_length += (path[i + 1] - path[i]).norm();
+  plan.half_width = half_width_;
+  plan.clearance_radius = radius_;
+  // where it ends standing: before sitting down, or at the end
+  Vec2 standing = here();
+  if (goal_chair != nullptr && !planned_.empty()) standing = planned_.back().start_position;
+  Stamp("motions");
+  auto clip = builder.Join();
+  Stamp("join");
+  if (!clip) return clip.error();
+  plan.clip = std::move(*clip);
+  plan.stretches = stretches_;
+  plan.motions = planned_;
+  plan.notes = notes;
+  plan.notes.insert(plan.notes.end(), notes_.begin(), notes_.end());
+  plan.goal_error = (standing - path.back()).norm();
+  const std::vector<CollisionObject> objects = SceneCollisionObjects(scene_, plan.clip);
+  plan.collisions = CheckClipCollisions(plan.clip, capsules_, objects, scene_.margin);
+  Stamp("collisions");
+  return plan;
+}
+
+}  // namespace
+
+Expected<Plan> PlanScene(const Scene& scene, const Skeleton& skeleton) {
+  Planner planner(scene, skeleton);
+  return planner.Run();
+}
+
+}  // namespace imhap
