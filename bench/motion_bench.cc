@@ -42,6 +42,8 @@ BENCHMARK_CAPTURE(BM_Generate, stand_up, "stand-up")->Unit(benchmark::kMicroseco
 BENCHMARK_CAPTURE(BM_Generate, sit_down, "sit-down")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Generate, squat, "squat")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Generate, rise, "rise")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Generate, turn, "turn")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Generate, crouch_turn, "crouch-turn")->Unit(benchmark::kMicrosecond);
 // ten times longer clips: the difference to the default ones is the cost of the extra frames
 // alone, without the keyframe solves
 BENCHMARK_CAPTURE(BM_Generate, stand_up_20s, "stand-up", "20")->Unit(benchmark::kMicrosecond);

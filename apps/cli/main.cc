@@ -369,32 +369,41 @@ int RunPlan(const PlanArgs& args) {
   Scene scene;
   if (args.random_seed) {
     scene = MakeRandomScene(RandomSceneOptions{}, *args.random_seed);
-    if (args.body_given) scene.body = args.body.body;
   } else {
     auto loaded = LoadSceneFile(args.scene);
     if (!loaded) return Fail(loaded.error().message);
     scene = std::move(*loaded);
   }
-  if (args.fps) scene.fps = *args.fps;
+  if (args.fps) {
+    if (Status fps = CheckFps(GenerateOptions{*args.fps}); !fps) return Fail("--fps: " + fps.error().message);
+    scene.fps = *args.fps;
+  }
   BodyOptions body = args.body;
   if (!args.body_given) body.body = scene.body;
+  if (args.body_given) {
+    // (--scene-out records the body planned for)
+    scene.body = args.body.body;
+    scene.inline_body.reset();
+  }
   auto skeleton = ResolveBody(body, {}, args.body_given ? std::nullopt : scene.inline_body);
   if (!skeleton) return Fail(skeleton.error().message);
   const auto start = std::chrono::steady_clock::now();
   auto plan = PlanScene(scene, *skeleton);
   const double micros = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
   if (!plan) return Fail(plan.error().message);
-  // nothing is written unless the whole plan worked
+  // nothing is written unless the whole plan worked, and a write that fails takes back the ones
+  // before it (each file is written to a temporary and renamed)
+  std::vector<std::pair<std::string, std::string>> files;
   for (const std::string& output : args.outputs) {
-    if (Status written = WriteClip(plan->clip, output, *units); !written) return Fail(written.error().message);
+    files.emplace_back(output, *FormatOf(output) == OutputFormat::kBvh ? ClipToBvh(plan->clip, {*units}) : ClipToJson(plan->clip));
   }
-  if (!args.plan_out.empty()) {
-    if (Status written = WriteFileAtomically(args.plan_out, PlanToJson(*plan, scene.source)); !written) {
+  if (!args.plan_out.empty()) files.emplace_back(args.plan_out, PlanToJson(*plan, scene.source));
+  if (!args.scene_out.empty()) files.emplace_back(args.scene_out, SceneToJson(scene));
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    if (Status written = WriteFileAtomically(files[i].first, files[i].second); !written) {
+      for (std::size_t k = 0; k < i; ++k) std::filesystem::remove(files[k].first);
       return Fail(written.error().message);
     }
-  }
-  if (!args.scene_out.empty()) {
-    if (Status written = WriteFileAtomically(args.scene_out, SceneToJson(scene)); !written) return Fail(written.error().message);
   }
   std::printf("planned %s: %zu motions, %zu frames, %.3f s at %g fps, path %.2f m, planned and generated in %.0f us\n",
               scene.source.c_str(), plan->motions.size(), plan->clip.frames.size(), plan->clip.duration(), plan->clip.fps,
@@ -404,9 +413,13 @@ int RunPlan(const PlanArgs& args) {
     std::printf("  %-12s %7d %7d  [%6.2f, %6.2f]  [%6.2f, %6.2f]  %s\n", m.motion.c_str(), m.first_frame, m.last_frame,
                 m.start_position.x(), m.start_position.y(), m.end_position.x(), m.end_position.y(), m.reason.c_str());
   }
-  std::printf("closest approach %.3f m (%s to '%s' at frame %d; margin %g m); goal reached within %.3f m\n",
-              plan->collisions.min_distance, plan->collisions.segment.c_str(), plan->collisions.object.c_str(),
-              plan->collisions.frame, scene.margin, plan->goal_error);
+  if (std::isfinite(plan->collisions.min_distance)) {
+    std::printf("closest approach %.3f m (%s to '%s' at frame %d; margin %g m); goal reached within %.3f m\n",
+                plan->collisions.min_distance, plan->collisions.segment.c_str(), plan->collisions.object.c_str(),
+                plan->collisions.frame, scene.margin, plan->goal_error);
+  } else {
+    std::printf("nothing in the scene to come close to; goal reached within %.3f m\n", plan->goal_error);
+  }
   for (const std::string& note : plan->notes) std::printf("note: %s\n", note.c_str());
   for (const std::string& output : args.outputs) std::printf("wrote %s\n", output.c_str());
   if (!args.plan_out.empty()) std::printf("wrote %s\n", args.plan_out.c_str());
@@ -523,7 +536,10 @@ int main(int argc, char** argv) {
   plan->add_option("scene", plan_args.scene, "scene file (.json, docs/scenes.md)");
   plan->add_option("--random", plan_args.random_seed, "plan through a seeded random room instead (20 m x 6 m, boxes and ducts)");
   plan->add_option("--scene-out", plan_args.scene_out, "write the scene planned through as JSON (with --random: to keep it)");
-  plan->add_option("-o,--output", plan_args.outputs, "output clip file(s): .bvh or .json (repeatable)");
+  plan->add_option("-o,--output", plan_args.outputs, "output clip file: .bvh or .json (repeat -o for more)")
+      ->expected(1)
+      ->allow_extra_args(false)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   plan->add_option("--plan-out", plan_args.plan_out, "write the plan (motions, frames, places, reasons) as JSON");
   plan->add_option("--fps", plan_args.fps, "frames per second (default: the scene's)");
   plan->add_option("--bvh-units", plan_args.bvh_units, "BVH length unit: cm or m")->capture_default_str();

@@ -69,6 +69,18 @@ Status AppendClip(Clip* clip, const Clip& next, double max_jump) {
   return Status::Ok();
 }
 
+void PlaceFrame(ClipFrame* frame, const Quat& turn, const Eigen::Matrix3d& r, const Vec3& offset) {
+  ClipFrame& f = *frame;
+  f.pose.root_translation = r * f.pose.root_translation + offset;
+  f.pose.rotations[0] = turn * f.pose.rotations[0];
+  for (int j = 0; j < kJointCount; ++j) {
+    f.model.joint_positions[j] = r * f.model.joint_positions[j] + offset;
+    f.model.joint_orientations[j] = turn * f.model.joint_orientations[j];
+  }
+  for (Vec3& s : f.model.site_positions) s = r * s + offset;
+  f.com = r * f.com + offset;
+}
+
 void PlaceClip(Clip* clip, const Vec3& offset, double heading) {
   if (heading == 0.0) {
     if (offset == Vec3::Zero()) return;
@@ -88,16 +100,7 @@ void PlaceClip(Clip* clip, const Vec3& offset, double heading) {
   }
   const Quat turn = YawRotation(heading);
   const Eigen::Matrix3d r = turn.toRotationMatrix();
-  for (ClipFrame& f : clip->frames) {
-    f.pose.root_translation = r * f.pose.root_translation + offset;
-    f.pose.rotations[0] = turn * f.pose.rotations[0];
-    for (int j = 0; j < kJointCount; ++j) {
-      f.model.joint_positions[j] = r * f.model.joint_positions[j] + offset;
-      f.model.joint_orientations[j] = turn * f.model.joint_orientations[j];
-    }
-    for (Vec3& s : f.model.site_positions) s = r * s + offset;
-    f.com = r * f.com + offset;
-  }
+  for (ClipFrame& f : clip->frames) PlaceFrame(&f, turn, r, offset);
   for (Chair& c : clip->chairs) {
     c.seat_front = r * c.seat_front + offset;
     c.facing += heading;

@@ -82,8 +82,13 @@ std::string PlanToJson(const Plan& plan, const std::string& scene_source) {
   }
   j["motions"] = motions;
   const CollisionReport& c = plan.collisions;
-  j["collisions"] = Json{{"min_distance_m", Length(c.min_distance)}, {"frame", c.frame},      {"segment", c.segment},
-                         {"object", c.object},                     {"frames_below_margin", c.frames_below_margin}};
+  j["collisions"] = Json{{"min_distance_m", Length(c.min_distance)},
+                         {"frame", c.frame},
+                         {"segment", c.segment},
+                         {"object", c.object},
+                         {"margin_m", Round9(plan.margin)},
+                         {"frames_below_margin", c.frames_below_margin},
+                         {"first_frame_below_margin", c.first_frame_below_margin}};
   j["notes"] = plan.notes;
   return j.dump(2) + "\n";
 }

@@ -146,7 +146,24 @@ Expected<Clip> GenerateStepping(const Skeleton& skeleton, const Stepping& p, con
   clip.keyframes.push_back({0, std::string(posture.keyframe), 0});
 
   std::string failure;
+  // every pair of steps after the first is the first turned on by the pair's angle: those frames
+  // are copies (the geometry, its limits and its contacts are the same)
+  const int pair_frames = 2 * step_frames;
+  const int last_copy = settle + parts * pair_frames - (settle > 0 ? 1 : 0);  // (the rise starts after)
   for (int f = 0; f <= total_frames; ++f) {
+    if (parts > 1 && f > settle + pair_frames && f <= last_copy) {
+      const int pair = (f - settle - 1) / pair_frames;
+      const Quat turn = YawRotation(total * pair / parts);
+      ClipFrame frame = clip.frames[std::size_t(f - pair * pair_frames)];
+      PlaceFrame(&frame, turn, turn.toRotationMatrix(), Vec3::Zero());
+      frame.time = f / fps;
+      clip.frames.push_back(frame);
+      if ((f - settle) % step_frames == 0) {
+        const FootStep& step = steps[(f - settle) / step_frames - 1];
+        clip.keyframes.push_back({f, std::string(kFeet[step.side]) + " down", 0});
+      }
+      continue;
+    }
     // where in the turn: lowering, a foot's step, or rising
     double dip = posture.dip;
     int phase = 0;

@@ -215,8 +215,7 @@ class Planner {
   Expected<double> ChairEdge(const SceneChair& chair, const std::string& motion);
   std::vector<Rect> BlockingRects(bool crouchable_block, double grow, const std::vector<double>& extra);
   Status CheckFree(const Vec2& p, const std::vector<Rect>& rects, const std::string& what);
-  Expected<std::vector<Vec2>> Route(const std::vector<Vec2>& points, const std::vector<Rect>& rects,
-                                    const std::vector<Rect>& all_rects);
+  Expected<std::vector<Vec2>> Route(const std::vector<Vec2>& points, const std::vector<Rect>& rects);
   std::vector<Crouch> CrouchesAlong(const Vec2& a, const Vec2& b);
   double WalkClearance(const Vec2& a, const Vec2& b, std::string* under);
   Expected<double> HipHeightFor(double clearance, const std::string& under);
@@ -225,6 +224,8 @@ class Planner {
   GenerateOptions Trial() const { return GenerateOptions{scene_.fps, false}; }
   // the body's size against the default adult's 1.75 m: the preferred step lengths scale with it
   double Scale() const { return skeleton_.stature / 1.75; }
+  double CrouchReach();
+  static constexpr int kReplans = 4;  // plans again at most this often after coming too close
   double EstimateTime(const std::vector<Vec2>& path);
   bool UnderLow(const Vec2& p) const;
   Expected<Plan> Generate(const std::vector<Vec2>& path, const SceneChair* start_chair, const SceneChair* goal_chair,
@@ -259,13 +260,15 @@ class Planner {
   double half_width_ = 0.0, radius_ = 0.0;
   std::map<long, CrouchSample> samples_;  // by hip height (1e-5 m)
   std::map<long, double> hip_heights_;    // by clearance (1e-5 m)
+  double crouch_reach_ = 0.0;
   std::map<std::pair<int, int>, double> reaches_;  // (hip cm, clearance cm) -> reach
   std::vector<PlannedMotion> planned_;
   std::vector<PlanStretch> stretches_;
-  std::vector<std::string> notes_;
+  std::vector<std::string> notes_;         // this attempt's
+  std::vector<std::string> replan_notes_;  // why each earlier attempt was planned again
   std::vector<double> extra_;  // per obstacle and chair: footprint grown further after a collision
-  std::vector<double> lower_;
-  std::vector<std::string> too_low_;  // per obstacle: why no crouch gets under it, or empty  // per obstacle: clearance taken as lower after a crouch came too close
+  std::vector<double> lower_;  // per obstacle: its underside taken as this much lower after a crouch came too close
+  std::vector<std::string> too_low_;  // per obstacle: why no crouch gets under it, or empty
 };
 
 const Settings& Planner::SettingsOf(const std::string& motion) { return settings_[motion]; }
@@ -273,15 +276,21 @@ const Settings& Planner::SettingsOf(const std::string& motion) { return settings
 Status Planner::Validate() {
   for (const auto& [motion, values] : scene_.motion_settings) {
     for (const ParamSetting& s : values) {
-      const bool planned = s.name == "steps" || (motion == "turn" && s.name == "angle") ||
-                           (motion == "crouch-walk" && s.name == "hip_height") ||
+      const bool crouch = motion == "crouch-walk" || motion == "crouch-turn" || motion == "squat" || motion == "rise";
+      const bool planned = s.name == "steps" || ((motion == "turn" || motion == "crouch-turn") && s.name == "angle") ||
+                           (crouch && s.name == "hip_height") ||
                            ((motion == "stand-up" || motion == "sit-down") && s.name == "chair_height") ||
-                           (motion == "walk" && s.name == "lead") || (motion == "crouch-walk" && s.name == "lead");
+                           ((motion == "walk" || motion == "crouch-walk") && s.name == "lead");
       if (planned) {
         return MakeError(ErrorCode::kInvalidArgument, scene_.source + ": motions." + motion + "." + s.name +
                                                           ": the planner chooses it (from the path, the clearance or the chair)");
       }
     }
+    // the values themselves, now rather than at every try
+    const MotionInfo* info = FindMotion(motion);
+    if (info == nullptr) return MakeError(ErrorCode::kNotFound, scene_.source + ": motions." + motion + ": " + UnknownMotion(motion).message);
+    auto resolved = ResolveParams(info->name, info->params, values);
+    if (!resolved) return MakeError(resolved.error().code, scene_.source + ": motions." + motion + ": " + resolved.error().message);
     settings_[motion].values.insert(settings_[motion].values.end(), values.begin(), values.end());
   }
   return {};
@@ -293,14 +302,14 @@ Expected<double> Planner::ChairEdge(const SceneChair& chair, const std::string& 
   settings.push_back({"chair_height", FormatExact(chair.seat_height)});
   auto clip = GenerateMotion("stand-up", skeleton_, settings, GenerateOptions{scene_.fps});
   if (!clip) {
+    // (sit-down is stand-up reversed: it has the same limits)
+    std::string message = clip.error().message;
+    if (motion != "stand-up" && message.rfind("stand-up:", 0) == 0) message = motion + ":" + message.substr(9);
     return MakeError(clip.error().code, chair.where + ": chair '" + chair.name + "' (seat_height " +
                                             Metres(chair.seat_height) + ") does not suit this body for " + motion +
-                                            ": " + clip.error().message);
+                                            ": " + message);
   }
-  const double edge = clip->chairs.front().seat_front.z();
-  const double sitting_depth = -edge - clip->frames.front().model.site_positions[Index(Site::kLIschialTuberosity)].z();
-  (void)sitting_depth;
-  return edge;
+  return clip->chairs.front().seat_front.z();
 }
 
 std::vector<Rect> Planner::BlockingRects(bool crouchable_block, double grow, const std::vector<double>& extra) {
@@ -350,8 +359,7 @@ Status Planner::CheckFree(const Vec2& p, const std::vector<Rect>& rects, const s
 }
 
 // the path through `points` (start, waypoints, goal) around `rects`
-Expected<std::vector<Vec2>> Planner::Route(const std::vector<Vec2>& points, const std::vector<Rect>& rects,
-                                           const std::vector<Rect>& all_rects) {
+Expected<std::vector<Vec2>> Planner::Route(const std::vector<Vec2>& points, const std::vector<Rect>& rects) {
   std::vector<Vec2> path;
   for (std::size_t i = 0; i + 1 < points.size(); ++i) {
     auto leg = ShortestPath(points[i], points[i + 1], rects);
@@ -365,7 +373,6 @@ Expected<std::vector<Vec2>> Planner::Route(const std::vector<Vec2>& points, cons
                          scene_.obstacles[r.source].kind == ObstacleKind::kOverhead;
         if (!low) without_low.push_back(r);
       }
-      (void)all_rects;
       if (without_low.size() < rects.size()) {
         if (auto under = ShortestPath(points[i], points[i + 1], without_low)) {
           for (std::size_t k = 0; k + 1 < under->size(); ++k) {
@@ -405,6 +412,27 @@ const CrouchSample& Planner::Sample(double hip_height) {
     }
   }
   return samples_.emplace(key, s).first->second;
+}
+
+// how far the body reaches horizontally from its ground point while crouch-walking (the arms held
+// forward), plus the margin
+double Planner::CrouchReach() {
+  if (crouch_reach_ > 0.0) return crouch_reach_;
+  std::vector<ParamSetting> settings = SettingsOf("crouch-walk").values;
+  settings.push_back({"steps", "1"});
+  settings.push_back({"step_length", FormatExact(0.40 * Scale())});
+  settings.push_back({"hip_height", FormatExact(0.6 * skeleton_.root_rest_position.y())});
+  crouch_reach_ = radius_;
+  if (auto clip = GenerateMotion("crouch-walk", skeleton_, settings, Trial())) {
+    std::array<Capsule, kMaxCapsules> buffer;
+    const std::span<Capsule> caps(buffer.data(), std::size_t(capsules_.size()));
+    const ClipFrame& f = clip->frames.front();
+    PoseCapsules(capsules_, f.model, caps);
+    for (const Capsule& c : caps) {
+      for (const Vec3& p : {c.a, c.b}) crouch_reach_ = std::max(crouch_reach_, Vec2(p.x(), p.z()).norm() + c.radius + scene_.margin);
+    }
+  }
+  return crouch_reach_;
 }
 
 // the highest crouch whose top clears `clearance` by the margin: the top falls with the hip
@@ -623,17 +651,25 @@ std::string Planner::CrouchWhy(const Crouch& crouch) const {
          Metres(StandingNeed()) + ")";
 }
 
+// the crouch's posture: the depth, and the ankles and arms as the scene sets them for crouch-walk
+// (or else for the squat), so that every motion of a crouched stretch has the same posture
 std::vector<ParamSetting> Planner::CrouchPosture(double hip_height) {
-  const Settings& settings = SettingsOf("crouch-walk");
   std::vector<ParamSetting> posture = {{"hip_height", FormatExact(hip_height)}};
   for (const char* name : {"ankle_dorsiflexion", "arm_flexion"}) {
-    if (auto v = settings.Number(name)) posture.push_back({name, FormatExact(*v)});
+    auto v = SettingsOf("crouch-walk").Number(name);
+    if (!v) v = SettingsOf("squat").Number(name);
+    if (v) posture.push_back({name, FormatExact(*v)});
   }
   return posture;
 }
 
 Status Planner::AddCrouchWalk(SequenceBuilder* builder, double length, const Crouch& crouch) {
-  if (length < kShortestCrouch) return {};
+  if (length < 1e-4) return {};
+  if (length < kShortestCrouch) {
+    notes_.push_back("a crouch-walk of " + Metres(length) + " at " + Point(Vec2(builder->position().x(), builder->position().z())) +
+                     " is shorter than crouch-walk's shortest step (" + Metres(kShortestCrouch) + ") and was left out");
+    return {};
+  }
   const std::string why = CrouchWhy(crouch);
   const double preferred = SettingsOf("crouch-walk").Number("step_length").value_or(0.40 * Scale());
   const int n0 = std::max(1, int(std::lround(length / preferred)));
@@ -707,7 +743,6 @@ Expected<Plan> Planner::Run() {
   }
 
   // where the character first and last stands, and the points the route must pass
-  const Vec2* start_chair_exit = nullptr;
   Vec2 first = scene_.start.position, exit_point, approach_point, last;
   double first_heading = scene_.start.heading;
   const SceneChair* start_chair = nullptr;
@@ -733,7 +768,6 @@ Expected<Plan> Planner::Run() {
   } else {
     last = scene_.goal.position;
   }
-  (void)start_chair_exit;
 
   for (int attempt = 0;; ++attempt) {
     const std::vector<Rect> rects = BlockingRects(false, radius_, extra_);
@@ -787,10 +821,9 @@ Expected<Plan> Planner::Run() {
 
     // under the overhead obstacles, or around them: the quicker
     Stamp("crouch heights, points");
-    auto under = Route(points, rects, rects);
+    auto under = Route(points, rects);
     if (!under) return under.error();
     std::vector<Vec2> route = *under;
-    std::string choice = "shortest route (" + Metres(0) + ")";
     const bool any_low = std::any_of(scene_.obstacles.begin(), scene_.obstacles.end(), [&](const Obstacle& o) {
       return LowOverhead(o) && too_low_[&o - scene_.obstacles.data()].empty();
     });
@@ -800,10 +833,10 @@ Expected<Plan> Planner::Run() {
       return length;
     };
     const double time_under = EstimateTime(route);
-    choice = "one route: " + Metres(total_length(route)) + ", about " + FormatFixed(time_under, 1) + " s";
+    std::string choice = "one route: " + Metres(total_length(route)) + ", about " + FormatFixed(time_under, 1) + " s";
     if (any_low) {
       const std::vector<Rect> around_rects = BlockingRects(true, radius_, extra_);
-      auto around = Route(points, around_rects, around_rects);
+      auto around = Route(points, around_rects);
       if (around) {
         const double time_around = EstimateTime(*around);
         const std::string both = "under the overhead obstacles " + Metres(total_length(route)) + " in about " +
@@ -833,7 +866,7 @@ Expected<Plan> Planner::Run() {
     if (!plan) return plan.error();
     plan->route_choice = choice;
     plan->goal = last;
-    if (plan->collisions.min_distance >= scene_.margin - 1e-6) return plan;
+    if (plan->collisions.frames_below_margin == 0) return plan;
     // too close somewhere: keep further from that obstacle and plan again
     const CollisionReport& hit = plan->collisions;
     int source = -1;
@@ -849,7 +882,7 @@ Expected<Plan> Planner::Run() {
     for (const PlannedMotion& m : plan->motions) {
       if (hit.frame >= m.first_frame && hit.frame <= m.last_frame) motion = m.motion;
     }
-    if (attempt >= 3 || source < 0) {
+    if (attempt >= kReplans || source < 0) {
       return MakeError(ErrorCode::kInfeasible,
                        scene_.source + ": the motion comes " +
                            (hit.min_distance < 0 ? Metres(-hit.min_distance) + " into " : "within " + Metres(hit.min_distance) + " of ") +
@@ -857,14 +890,18 @@ Expected<Plan> Planner::Run() {
                            std::to_string(hit.frame) + " (" + motion + ", " + hit.segment + "); the margin is " +
                            Metres(scene_.margin));
     }
-    const double shortfall = scene_.margin - hit.min_distance + 0.02;
-    extra_[source] += shortfall;
-    if (source < int(scene_.obstacles.size()) && scene_.obstacles[source].kind == ObstacleKind::kOverhead &&
-        motion == "crouch-walk") {
-      lower_[source] += shortfall;
+    double shortfall = scene_.margin - hit.min_distance + 0.02;
+    const bool crouched = motion == "crouch-walk" || motion == "crouch-turn";
+    const bool overhead = source < int(scene_.obstacles.size()) && scene_.obstacles[source].kind == ObstacleKind::kOverhead;
+    if (crouched && !overhead) {
+      // crouched, the arms reach forward beyond the clearance radius: keep clear by all of it
+      shortfall = std::max(shortfall, CrouchReach() - radius_ - extra_[source]);
     }
-    notes_.push_back("attempt " + std::to_string(attempt + 1) + ": the " + motion + " at frame " + std::to_string(hit.frame) +
-                     " came within " + Metres(hit.min_distance) + " of '" + hit.object + "' (" + hit.segment +
+    extra_[source] += shortfall;
+    if (crouched && overhead) lower_[source] += shortfall;
+    replan_notes_.push_back("attempt " + std::to_string(attempt + 1) + ": the " + motion + " at frame " + std::to_string(hit.frame) +
+                     (hit.min_distance < 0.0 ? " came " + Metres(-hit.min_distance) + " into '" : " came within " + Metres(hit.min_distance) + " of '") +
+                     hit.object + "' (" + hit.segment +
                      "); planned again keeping " + Metres(shortfall) + " further from it");
   }
 }
@@ -882,7 +919,6 @@ Expected<Plan> Planner::Generate(const std::vector<Vec2>& path, const SceneChair
                                  const SceneChair* goal_chair, const Vec2& first, double first_heading) {
   planned_.clear();
   stretches_.clear();
-  std::vector<std::string> notes = notes_;
   notes_.clear();
 
   // the crouched stretches, in distance along the whole path: for every low overhead obstacle, each
@@ -1016,7 +1052,9 @@ Expected<Plan> Planner::Generate(const std::vector<Vec2>& path, const SceneChair
     // a segment's first piece turns onto it (from where the character actually is)
     if (k == 0 || pieces[k - 1].segment != piece.segment) {
       const Vec2 toward = b - here();
-      if (toward.norm() > 1e-4) {
+      // (a segment too short to walk is left out, and so is the turn onto it)
+      const bool walked_only = !piece.crouched && (k + 1 == pieces.size() || pieces[k + 1].segment != piece.segment);
+      if (toward.norm() > 1e-4 && !(walked_only && toward.norm() < kMinWalkStep)) {
         const std::string why = k == 0 ? "the start: turning onto the path" : "a corner of the path at " + Point(here());
         if (Status s = AddTurn(&builder, DirectionHeading(toward), why, crouched_run >= 0 ? &run_crouch[crouched_run] : nullptr);
             !s) {
@@ -1080,7 +1118,13 @@ Expected<Plan> Planner::Generate(const std::vector<Vec2>& path, const SceneChair
   } else if (scene_.goal.heading) {
     if (Status s = AddTurn(&builder, *scene_.goal.heading, "the goal: facing the heading asked for"); !s) return s.error();
   }
+  if (planned_.empty()) {
+    return MakeError(ErrorCode::kInfeasible, scene_.source + ": nothing to do: the goal " + Point(path.back()) + " is " +
+                                                 Metres((path.back() - path.front()).norm()) +
+                                                 " from the start, less than the shortest step (" + Metres(kMinWalkStep) + ")");
+  }
   Plan plan;
+  plan.margin = scene_.margin;
   plan.path_method = "visibility graph over the corners of the obstacles' footprints grown by the clearance radius, A*";
   plan.path = path;
   for (std::size_t i = 0; i + 1 < path.size(); ++i) plan.path_length += (path[i + 1] - path[i]).norm();
@@ -1096,7 +1140,7 @@ Expected<Plan> Planner::Generate(const std::vector<Vec2>& path, const SceneChair
   plan.clip = std::move(*clip);
   plan.stretches = stretches_;
   plan.motions = planned_;
-  plan.notes = notes;
+  plan.notes = replan_notes_;
   plan.notes.insert(plan.notes.end(), notes_.begin(), notes_.end());
   plan.goal_error = (standing - path.back()).norm();
   const std::vector<CollisionObject> objects = SceneCollisionObjects(scene_, plan.clip);

@@ -102,6 +102,10 @@ Status AppendClip(Clip* clip, const Clip& next, double max_jump = 1e-3);
 // the motions' end placements follow.
 void PlaceClip(Clip* clip, const Vec3& offset, double heading);
 
+// The same for one frame: positions turned by `turn` about the vertical through the origin and
+// moved by `offset`, world orientations turned (`rotation` is turn's matrix).
+void PlaceFrame(ClipFrame* frame, const Quat& turn, const Eigen::Matrix3d& rotation, const Vec3& offset);
+
 // Reverses a clip frame for frame (times run forward again; keyframe and phase labels follow
 // their frames). sit-down is stand-up reversed, rise is squat reversed.
 Clip ReverseClip(Clip clip, const std::string& motion_name);

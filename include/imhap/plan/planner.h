@@ -4,7 +4,8 @@
 // PlanScene finds a path from the start to the goal (through the waypoints) around the blocking
 // obstacles and the chairs, chooses the motion for every stretch of it from the clearance above
 // (walk where a standing body clears the overhead obstacles by the margin, crouch-walk at the
-// highest hip height whose head clears them, squat before and rise after), turns at the corners,
+// highest hip height at which the top of the body's capsules clears them, squat before and rise
+// after, crouch-turns at corners under them), turns at the corners,
 // stands up from the start chair and sits down on the goal chair, fits the step counts and lengths
 // so that the feet stop where each stretch ends, generates the motions one after the other
 // (SequenceBuilder) and checks every frame's body capsules against the scene (collision.h).
@@ -56,6 +57,7 @@ struct Plan {
   std::vector<PlannedMotion> motions;
   Vec2 goal = Vec2::Zero();    // where the plan had to end standing (x, z)
   double goal_error = 0.0;     // m, from there to where the character ends standing
+  double margin = 0.0;         // m, the scene's margin the check kept
   CollisionReport collisions;  // every frame against every obstacle and chair
   Clip clip;
   std::vector<std::string> notes;
@@ -64,7 +66,8 @@ struct Plan {
 // Plans and generates. Fails with a message naming the place in the scene (the obstacle, the
 // chair, the point) when the start, a waypoint or the goal is inside an obstacle, when no route
 // exists, when an overhang is lower than the lowest crouch, when a chair does not suit the body,
-// or when the generated clip would come closer to an obstacle than the margin.
+// or when the generated clip would come closer to an obstacle than the margin (after planning
+// again up to four times, keeping further from the obstacle it came too close to).
 Expected<Plan> PlanScene(const Scene& scene, const Skeleton& skeleton);
 
 }  // namespace imhap
