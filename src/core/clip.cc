@@ -11,10 +11,82 @@ int FrameIntervals(double duration, double fps) {
   return std::max(1, int(std::lround(duration * fps)));
 }
 
-Status AppendClip(Clip* clip, const Clip& next, double max_jump) {
-  if (next.frames.empty()) return Status::Ok();
+namespace {
+
+// a turn about +Y: cos and sin of the angle and of its half (for the quaternion)
+struct Yaw {
+  double c, s, half_c, half_s;
+  explicit Yaw(double heading)
+      : c(std::cos(heading)), s(std::sin(heading)), half_c(std::cos(0.5 * heading)), half_s(std::sin(0.5 * heading)) {}
+  // YawRotation(heading) * p, written out: only x and z change
+  Vec3 Turn(const Vec3& p, const Vec3& offset) const {
+    return Vec3(c * p.x() + s * p.z() + offset.x(), p.y() + offset.y(), -s * p.x() + c * p.z() + offset.z());
+  }
+  // YawRotation(heading) * q, written out (the yaw quaternion has only w and y)
+  Quat Turn(const Quat& q) const {
+    return Quat(half_c * q.w() - half_s * q.y(), half_c * q.x() + half_s * q.z(), half_c * q.y() + half_s * q.w(),
+                half_c * q.z() - half_s * q.x());
+  }
+};
+
+void Place(ClipFrame* frame, const Yaw& yaw, const Vec3& offset) {
+  ClipFrame& f = *frame;
+  f.pose.root_translation = yaw.Turn(f.pose.root_translation, offset);
+  f.pose.rotations[0] = yaw.Turn(f.pose.rotations[0]);
+  for (int j = 0; j < kJointCount; ++j) {
+    f.model.joint_positions[j] = yaw.Turn(f.model.joint_positions[j], offset);
+    f.model.joint_orientations[j] = yaw.Turn(f.model.joint_orientations[j]);
+  }
+  for (Vec3& site : f.model.site_positions) site = yaw.Turn(site, offset);
+  f.com = yaw.Turn(f.com, offset);
+}
+
+}  // namespace
+
+void PlaceFrame(ClipFrame* frame, const Vec3& offset, double heading) { Place(frame, Yaw(heading), offset); }
+
+void PlaceRecords(Clip* clip, const Vec3& offset, double heading) {
+  const Yaw yaw(heading);
+  for (Chair& c : clip->chairs) {
+    c.seat_front = yaw.Turn(c.seat_front, offset);
+    c.facing += heading;
+  }
+  for (MotionRecord& m : clip->motions) {
+    for (ComTarget& t : m.com_targets) t.point = yaw.Turn(t.point, offset);
+    m.end_position = yaw.Turn(m.end_position, offset);
+    m.end_heading += heading;
+  }
+}
+
+void PlaceClip(Clip* clip, const Vec3& offset, double heading) {
+  if (heading == 0.0 && offset == Vec3::Zero()) return;
+  const Yaw yaw(heading);
+  for (ClipFrame& f : clip->frames) Place(&f, yaw, offset);
+  PlaceRecords(clip, offset, heading);
+}
+
+Status AppendClip(Clip* clip, const Clip& next, double max_jump) { return AppendClip(clip, next, max_jump, Vec3::Zero(), 0.0); }
+
+Status AppendClip(Clip* clip, const Clip& next_clip, double max_jump, const Vec3& place, double heading) {
+  const bool placed = heading != 0.0 || place != Vec3::Zero();
+  // (the records placed first: they are small; the frames are placed as they are copied)
+  Clip records;
+  const Clip* source = &next_clip;
+  if (placed) {
+    records.fps = next_clip.fps;
+    records.skeleton = next_clip.skeleton;
+    records.keyframes = next_clip.keyframes;
+    records.motions = next_clip.motions;
+    records.chairs = next_clip.chairs;
+    PlaceRecords(&records, place, heading);
+    source = &records;
+  }
+  const Clip& next = *source;
+  const auto& frames = next_clip.frames;
+  if (frames.empty()) return Status::Ok();
   if (clip->frames.empty()) {
-    *clip = next;
+    *clip = next_clip;
+    if (placed) PlaceClip(clip, place, heading);
     return Status::Ok();
   }
   for (int j = 0; j < kJointCount; ++j) {
@@ -25,7 +97,9 @@ Status AppendClip(Clip* clip, const Clip& next, double max_jump) {
   }
   if (clip->fps != next.fps) return MakeError(ErrorCode::kInvalidArgument, "cannot join clips of different frame rates");
   const ClipFrame& last = clip->frames.back();
-  const ClipFrame& first = next.frames.front();
+  ClipFrame first = frames.front();
+  const Yaw yaw(heading);
+  if (placed) Place(&first, yaw, place);
   double jump = 0.0;
   int worst = 0;
   for (int j = 0; j < kJointCount; ++j) {
@@ -43,10 +117,11 @@ Status AppendClip(Clip* clip, const Clip& next, double max_jump) {
   const int offset = int(clip->frames.size()) - 1;
   const int motion_offset = int(clip->motions.size());
   const double time_offset = last.time;
-  const std::size_t needed = clip->frames.size() + next.frames.size() - 1;
+  const std::size_t needed = clip->frames.size() + frames.size() - 1;
   if (clip->frames.capacity() < needed) clip->frames.reserve(std::max(needed, 2 * clip->frames.capacity()));
-  for (std::size_t i = 1; i < next.frames.size(); ++i) {
-    ClipFrame& f = clip->frames.emplace_back(next.frames[i]);
+  for (std::size_t i = 1; i < frames.size(); ++i) {
+    ClipFrame& f = clip->frames.emplace_back(frames[i]);
+    if (placed) Place(&f, yaw, place);
     f.time += time_offset;
     f.motion += motion_offset;
   }
@@ -67,49 +142,6 @@ Status AppendClip(Clip* clip, const Clip& next, double max_jump) {
     if (!known) clip->chairs.push_back(c);
   }
   return Status::Ok();
-}
-
-void PlaceFrame(ClipFrame* frame, const Quat& turn, const Eigen::Matrix3d& r, const Vec3& offset) {
-  ClipFrame& f = *frame;
-  f.pose.root_translation = r * f.pose.root_translation + offset;
-  f.pose.rotations[0] = turn * f.pose.rotations[0];
-  for (int j = 0; j < kJointCount; ++j) {
-    f.model.joint_positions[j] = r * f.model.joint_positions[j] + offset;
-    f.model.joint_orientations[j] = turn * f.model.joint_orientations[j];
-  }
-  for (Vec3& s : f.model.site_positions) s = r * s + offset;
-  f.com = r * f.com + offset;
-}
-
-void PlaceClip(Clip* clip, const Vec3& offset, double heading) {
-  if (heading == 0.0) {
-    if (offset == Vec3::Zero()) return;
-    // a move without a turn: translations only
-    for (ClipFrame& f : clip->frames) {
-      f.pose.root_translation += offset;
-      for (Vec3& p : f.model.joint_positions) p += offset;
-      for (Vec3& s : f.model.site_positions) s += offset;
-      f.com += offset;
-    }
-    for (Chair& c : clip->chairs) c.seat_front += offset;
-    for (MotionRecord& m : clip->motions) {
-      for (ComTarget& t : m.com_targets) t.point += offset;
-      m.end_position += offset;
-    }
-    return;
-  }
-  const Quat turn = YawRotation(heading);
-  const Eigen::Matrix3d r = turn.toRotationMatrix();
-  for (ClipFrame& f : clip->frames) PlaceFrame(&f, turn, r, offset);
-  for (Chair& c : clip->chairs) {
-    c.seat_front = r * c.seat_front + offset;
-    c.facing += heading;
-  }
-  for (MotionRecord& m : clip->motions) {
-    for (ComTarget& t : m.com_targets) t.point = r * t.point + offset;
-    m.end_position = r * m.end_position + offset;
-    m.end_heading += heading;
-  }
 }
 
 Clip ReverseClip(Clip clip, const std::string& motion_name) {

@@ -1,5 +1,7 @@
 #include "imhap/core/rom.h"
 
+#include "imhap/core/fast_math.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -39,7 +41,7 @@ double PitchOf(const Quat& q) {
   // R = Rx(a) Rz(b) Ry(c) has R(2,1) = sin a cos b and R(1,1) = cos a cos b, cos b >= 0, so the
   // pitch a covers the full circle (flexion beyond 90 degrees included)
   const Eigen::Matrix3d r = q.toRotationMatrix();
-  return std::atan2(r(2, 1), r(1, 1));
+  return Atan2(r(2, 1), r(1, 1));
 }
 
 double AnatomicalAngleDegrees(Joint joint, const Quat& local_rotation) {

@@ -78,7 +78,7 @@ std::uint32_t SiteContacts(int side, const FootPose& foot);
 bool IntersectCircles(const Vec2& c1, double r1, const Vec2& c2, double r2, bool left, Vec2* point);
 
 // Angle of a (z, y) vector from +Y toward +Z: RotatePitch(v, p) adds p to it.
-inline double PitchAngleOf(const Vec2& v) { return std::atan2(v.x(), v.y()); }
+inline double PitchAngleOf(const Vec2& v) { return Atan2(v.x(), v.y()); }
 
 // --- periodic gaits ------------------------------------------------------------------------
 // A periodic gait's step k + 1 is step k mirrored across the character's sagittal plane (x = 0,

@@ -125,8 +125,8 @@ Expected<Clip> GenerateSequence(const Skeleton& skeleton, std::span<const Sequen
 }
 
 SequenceBuilder::SequenceBuilder(const Skeleton& skeleton, const GenerateOptions& options, const Vec3& position,
-                                 double heading)
-    : skeleton_(&skeleton), options_(options), position_(position), heading_(heading) {}
+                                 double heading, bool keep_parts)
+    : skeleton_(&skeleton), options_(options), keep_parts_(keep_parts), position_(position), heading_(heading) {}
 
 Expected<const Clip*> SequenceBuilder::Add(const SequenceStep& step, const std::string& note) {
   if (Status fps = CheckFps(options_); !fps) return fps.error();
@@ -159,8 +159,16 @@ Expected<const Clip*> SequenceBuilder::Add(const SequenceStep& step, const std::
   const double microseconds = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
   if (!part) return MakeError(part.error().code, step.where + ": " + part.error().message);
   microseconds_.push_back(microseconds);
-  PlaceClip(&*part, position_, heading_);
   if (!note.empty()) part->motions.front().notes.push_back(note);
+  if (keep_parts_) {
+    PlaceClip(&*part, position_, heading_);
+  } else {
+    // placed as it is joined; the part keeps its own frames and gets its placed records
+    if (Status joined = AppendClip(&joined_, *part, 1e-3, position_, heading_); !joined) {
+      return MakeError(joined.error().code, step.where + ": " + joined.error().message);
+    }
+    PlaceRecords(&*part, position_, heading_);
+  }
   position_ = part->motions.back().end_position;
   heading_ = part->motions.back().end_heading;
   if (!part->motions.back().next_lead.empty()) next_lead_ = part->motions.back().next_lead;
@@ -177,12 +185,19 @@ Expected<const Clip*> SequenceBuilder::Add(const SequenceStep& step, const std::
       carried_.push_back({std::string(spec.name), text});
     }
   }
+  if (!keep_parts_) parts_.clear();
   parts_.push_back(std::move(*part));
   wheres_.push_back(step.where);
   return &parts_.back();
 }
 
 Expected<Clip> SequenceBuilder::Join() {
+  if (!keep_parts_) {
+    if (joined_.frames.empty()) return MakeError(ErrorCode::kInvalidArgument, "the sequence has no motions");
+    parts_.clear();
+    wheres_.clear();
+    return std::move(joined_);
+  }
   if (parts_.empty()) return MakeError(ErrorCode::kInvalidArgument, "the sequence has no motions");
   auto joined = JoinParts(std::move(parts_), wheres_);
   parts_.clear();

@@ -43,7 +43,6 @@ constexpr ParamSpec kCrouchSpecs[] = {
 constexpr double kSettle = 0.25;              // s, lowering before the first step and rising after the last
 constexpr double kLiftedDorsiflexion = 15.0;  // deg, the most a lifted foot's ankle bends up
 constexpr double kMaxRoll = 40.0;             // deg, the most a foot tips about its ball
-constexpr double kRollBracket = 5.0;          // deg, the steps in which the tip is bracketed
 
 // one foot's step: which foot, from and to which heading
 struct FootStep {
@@ -153,9 +152,8 @@ Expected<Clip> GenerateStepping(const Skeleton& skeleton, const Stepping& p, con
   for (int f = 0; f <= total_frames; ++f) {
     if (parts > 1 && f > settle + pair_frames && f <= last_copy) {
       const int pair = (f - settle - 1) / pair_frames;
-      const Quat turn = YawRotation(total * pair / parts);
       ClipFrame frame = clip.frames[std::size_t(f - pair * pair_frames)];
-      PlaceFrame(&frame, turn, turn.toRotationMatrix(), Vec3::Zero());
+      PlaceFrame(&frame, Vec3::Zero(), total * pair / parts);
       frame.time = f / fps;
       clip.frames.push_back(frame);
       if ((f - settle) % step_frames == 0) {
@@ -232,29 +230,50 @@ Expected<Clip> GenerateStepping(const Skeleton& skeleton, const Stepping& p, con
           return SolveLegIk(skeleton, s, pelvis, hip, ball - *tipped * ball_offsets[side], *tipped);
         };
         leg = solve(0.0, &foot);
-        if (AnatomicalAngleDegrees(AnkleJoint(s), leg.ankle) > limit + 1e-9) {
-          auto minus_dorsiflexion = [&](double tip) {
-            Quat tipped;
-            return -AnatomicalAngleDegrees(AnkleJoint(s), solve(tip, &tipped).ankle);
-          };
-          // (bracketed in kRollBracket steps: the angle only falls as the foot tips, until it
-          // wraps round far beyond any tip needed)
-          double lo = 0.0, hi = DegreesToRadians(kRollBracket);
-          while (hi < DegreesToRadians(kMaxRoll) && minus_dorsiflexion(hi) < -limit) {
-            lo = hi;
-            hi += DegreesToRadians(kRollBracket);
+        double excess = AnatomicalAngleDegrees(AnkleJoint(s), leg.ankle) - limit;
+        if (excess > 1e-9) {
+          // secant steps on the tip from no tip (the angle only falls as the foot tips, nearly one
+          // for one), to a hair inside the limit; bisection keeps them in the bracket
+          double lo = 0.0, lo_excess = excess, hi = -1.0, hi_excess = 0.0;
+          double tip = DegreesToRadians(excess + 1e-7);
+          for (int iteration = 0; iteration < 40; ++iteration) {
+            leg = solve(tip, &foot);
+            const double e = AnatomicalAngleDegrees(AnkleJoint(s), leg.ankle) - limit;
+            if (e <= 1e-9 && e > -1e-6) break;
+            if (e > 1e-9) {
+              lo = tip;
+              lo_excess = e;
+            } else {
+              hi = tip;
+              hi_excess = e;
+            }
+            if (hi < 0.0) {
+              tip = std::min(DegreesToRadians(kMaxRoll), tip + DegreesToRadians(e + 1e-7));
+              if (tip >= DegreesToRadians(kMaxRoll) && lo >= DegreesToRadians(kMaxRoll)) break;
+            } else {
+              const double secant = lo + (lo_excess + 1e-7) * (hi - lo) / (lo_excess - hi_excess);
+              tip = (secant > lo && secant < hi) ? secant : 0.5 * (lo + hi);
+            }
           }
-          pitch = detail::SolveIncreasing(minus_dorsiflexion, lo, hi, -(limit - 1e-7));
+          pitch = tip;
           leg = solve(pitch, &foot);
         }
       } else {
+        // (the tip that brings the ankle to the limit, by secant steps from no tip: a hair inside it)
+        double previous_pitch = 0.0, previous_excess = 0.0;
         for (int iteration = 0;; ++iteration) {
           foot = turn * PitchRotation(pitch);
           const Vec3 ankle = ball - foot * ball_offsets[side];
           leg = SolveLegIk(skeleton, s, pelvis, hip, ankle, foot);
-          const double dorsiflexion = AnatomicalAngleDegrees(AnkleJoint(s), leg.ankle);
-          if (!lifted || iteration == 12 || dorsiflexion <= limit + 1e-9) break;
-          pitch += DegreesToRadians(dorsiflexion - limit);
+          const double excess = AnatomicalAngleDegrees(AnkleJoint(s), leg.ankle) - limit;
+          if (!lifted || iteration == 12 || excess <= 1e-9) break;
+          double step = DegreesToRadians(excess + 1e-6);
+          if (iteration > 0 && previous_excess - excess > 1e-12) {
+            step = (excess + 1e-6) * (pitch - previous_pitch) / (previous_excess - excess);
+          }
+          previous_pitch = pitch;
+          previous_excess = excess;
+          pitch += step;
         }
       }
       if (!leg.reached && failure.empty()) {

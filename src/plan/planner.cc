@@ -25,6 +25,8 @@ constexpr double kMaxWalkStep = 0.85;    // m
 constexpr double kMinCrouchStep = 0.10;  // m
 constexpr double kMaxCrouchStep = 0.60;  // m
 constexpr double kShortestCrouch = 0.05; // m, crouch-walk's shortest step: shorter stretches squat and rise on the spot
+constexpr double kWalkSpeed = 0.65 * 110.0 / 60.0;   // m/s, the default walk (for the adult's 1.75 m)
+constexpr double kCrouchSpeed = 0.40 * 90.0 / 60.0;  // m/s, the default crouch-walk
 constexpr double kCornerPush = 1e-6;     // m, corners of grown footprints lie this far outside them
 
 std::string Point(const Vec2& p) { return "[" + FormatFixed(p.x(), 2) + ", " + FormatFixed(p.y(), 2) + "]"; }
@@ -115,8 +117,10 @@ const Rect* Blocker(const std::vector<Rect>& rects, const Vec2& a, const Vec2& b
   return nullptr;
 }
 
-// shortest polyline a -> b outside every rectangle: A* over the visibility graph of their corners
-std::optional<std::vector<Vec2>> ShortestPath(const Vec2& a, const Vec2& b, const std::vector<Rect>& rects) {
+// shortest polyline a -> b outside every rectangle: A* over the visibility graph of their corners;
+// nullopt when there is none no longer than `max_length`
+std::optional<std::vector<Vec2>> ShortestPath(const Vec2& a, const Vec2& b, const std::vector<Rect>& rects,
+                                              double max_length = kInf) {
   if (Blocker(rects, a, b) == nullptr) return std::vector<Vec2>{a, b};
   std::vector<Vec2> nodes = {a, b};
   for (const Rect& r : rects) {
@@ -135,6 +139,7 @@ std::optional<std::vector<Vec2>> ShortestPath(const Vec2& a, const Vec2& b, cons
   open.push({(b - a).norm(), 0});
   while (!open.empty()) {
     const int i = open.top().second;
+    if (open.top().first > max_length) break;  // (the estimate never exceeds the true length)
     open.pop();
     if (closed[i]) continue;
     closed[i] = 1;
@@ -215,10 +220,11 @@ class Planner {
   Expected<double> ChairEdge(const SceneChair& chair, const std::string& motion);
   std::vector<Rect> BlockingRects(bool crouchable_block, double grow, const std::vector<double>& extra);
   Status CheckFree(const Vec2& p, const std::vector<Rect>& rects, const std::string& what);
-  Expected<std::vector<Vec2>> Route(const std::vector<Vec2>& points, const std::vector<Rect>& rects);
+  Expected<std::vector<Vec2>> Route(const std::vector<Vec2>& points, const std::vector<Rect>& rects, double max_length = kInf);
   std::vector<Crouch> CrouchesAlong(const Vec2& a, const Vec2& b);
   double WalkClearance(const Vec2& a, const Vec2& b, std::string* under);
   Expected<double> HipHeightFor(double clearance, const std::string& under);
+  std::optional<double> LowestCrouch(double known_bad);
   double TransitionReach(double hip_height, double clearance);
   const CrouchSample& Sample(double hip_height);
   GenerateOptions Trial() const { return GenerateOptions{scene_.fps, false}; }
@@ -261,6 +267,7 @@ class Planner {
   std::map<long, CrouchSample> samples_;  // by hip height (1e-5 m)
   std::map<long, double> hip_heights_;    // by clearance (1e-5 m)
   double crouch_reach_ = 0.0;
+  std::optional<double> lowest_crouch_;  // m, the lowest hip height the crouch works at, once known
   std::map<std::pair<int, int>, double> reaches_;  // (hip cm, clearance cm) -> reach
   std::vector<PlannedMotion> planned_;
   std::vector<PlanStretch> stretches_;
@@ -359,10 +366,12 @@ Status Planner::CheckFree(const Vec2& p, const std::vector<Rect>& rects, const s
 }
 
 // the path through `points` (start, waypoints, goal) around `rects`
-Expected<std::vector<Vec2>> Planner::Route(const std::vector<Vec2>& points, const std::vector<Rect>& rects) {
+Expected<std::vector<Vec2>> Planner::Route(const std::vector<Vec2>& points, const std::vector<Rect>& rects, double max_length) {
   std::vector<Vec2> path;
+  double length = 0.0;
   for (std::size_t i = 0; i + 1 < points.size(); ++i) {
-    auto leg = ShortestPath(points[i], points[i + 1], rects);
+    auto leg = ShortestPath(points[i], points[i + 1], rects, max_length - length);
+    if (!leg && max_length < kInf) return MakeError(ErrorCode::kInfeasible, "no route within " + Metres(max_length));
     if (!leg) {
       std::string message = scene_.source + ": no route from " + Point(points[i]) + " to " + Point(points[i + 1]) +
                             " keeps the body's " + Metres(radius_) + " (half-width + margin) from the obstacles";
@@ -385,6 +394,7 @@ Expected<std::vector<Vec2>> Planner::Route(const std::vector<Vec2>& points, cons
       }
       return MakeError(ErrorCode::kInfeasible, message);
     }
+    for (std::size_t k = 0; k + 1 < leg->size(); ++k) length += ((*leg)[k + 1] - (*leg)[k]).norm();
     path.insert(path.end(), leg->begin() + (path.empty() ? 0 : 1), leg->end());
   }
   return Simplify(path);
@@ -400,7 +410,13 @@ const CrouchSample& Planner::Sample(double hip_height) {
   if (!SettingsOf("crouch-walk").Has("step_length")) {
     settings.push_back({"step_length", FormatExact(0.40 * Scale())});
   }
-  auto clip = GenerateMotion("crouch-walk", skeleton_, settings, Trial());
+  // (at 30 fps: the top is the crouch's, the hips' bob included, at a fraction of the frames)
+  const auto started = std::chrono::steady_clock::now();
+  auto clip = GenerateMotion("crouch-walk", skeleton_, settings, GenerateOptions{30.0, false});
+  if (debug_) {
+    std::fprintf(stderr, "  sample %.4f %s %6.0f us\n", hip_height, clip ? "ok" : "fail",
+                 std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - started).count());
+  }
   CrouchSample s;
   if (clip) {
     s.ok = true;
@@ -435,64 +451,84 @@ double Planner::CrouchReach() {
   return crouch_reach_;
 }
 
-// the highest crouch whose top clears `clearance` by the margin: the top falls with the hip
-// height about one for one (a little faster, the trunk leans more), so a few secant steps find it
+// the lowest hip height at which the crouch works, found once by bisection (nullopt: none works)
+std::optional<double> Planner::LowestCrouch(double known_bad) {
+  if (lowest_crouch_) return lowest_crouch_;
+  const double highest = skeleton_.root_rest_position.y() - 0.03;
+  double good = highest;
+  while (!Sample(good).ok && good > known_bad + 0.05) good -= 0.05;
+  if (!Sample(good).ok) return std::nullopt;
+  double bad = known_bad;
+  while (good - bad > 0.01) {
+    const double mid = 0.5 * (good + bad);
+    (Sample(mid).ok ? good : bad) = mid;
+  }
+  lowest_crouch_ = good;
+  return good;
+}
+
+// The highest crouch whose top clears `clearance` by the margin (within 1 cm below it). The top
+// falls with the hip height a little faster than one for one (the trunk leans more), so the
+// search interpolates between the samples that bracket the target, starting from a guess.
 Expected<double> Planner::HipHeightFor(double clearance, const std::string& under) {
   const long key = std::lround(clearance * 1e5);
   if (auto it = hip_heights_.find(key); it != hip_heights_.end()) return it->second;
   const double target = clearance - scene_.margin;
   const double highest = skeleton_.root_rest_position.y() - 0.03;
-  std::optional<double> found;
-  double h = std::min(highest, highest - (skeleton_.stature - target));
-  double previous_h = -1.0, previous_top = 0.0;
-  std::optional<double> lowest_bad;  // a hip height too deep for the crouch
-  for (int iteration = 0; iteration < 12 && !found; ++iteration) {
+  auto too_low = [&](double lowest) {
+    return MakeError(ErrorCode::kInfeasible,
+                     under + ": underside at " + Metres(clearance) + " is lower than the lowest crouch needs (" +
+                         Metres(Sample(lowest).top + scene_.margin) + ": the body's top at " + Metres(Sample(lowest).top) +
+                         " crouch-walking at hip_height " + Metres(lowest) + " + margin " + Metres(scene_.margin) + ")");
+  };
+  if (lowest_crouch_ && Sample(*lowest_crouch_).top > target) return too_low(*lowest_crouch_);
+  // the samples so far that bracket the target: the highest that clears it, the lowest that does not
+  double below = -1.0, above = -1.0;
+  auto bracket = [&] {
+    below = above = -1.0;
+    for (const auto& [k, sample] : samples_) {
+      const double h = k * 1e-5;
+      if (!sample.ok) continue;
+      if (sample.top <= target && h > below) below = h;
+      if (sample.top > target && (above < 0.0 || h < above)) above = h;
+    }
+  };
+  bracket();
+  double h = std::min(highest, highest - 1.1 * (skeleton_.stature - target));
+  for (int iteration = 0; iteration < 12; ++iteration) {
+    if (below >= 0.0 && above >= 0.0) {
+      // between the two, linearly (a hair low)
+      const double t = (target - Sample(below).top) / (Sample(above).top - Sample(below).top);
+      h = below + std::clamp(t, 0.0, 1.0) * (above - below) - 0.002;
+      if (h <= below + 1e-4) h = below;
+    } else if (below >= 0.0) {
+      h = std::min(highest, below + (target - Sample(below).top));
+    } else if (above >= 0.0) {
+      h = above - 1.1 * (Sample(above).top - target);
+    }
     const CrouchSample& sample = Sample(h);
     if (!sample.ok) {
-      lowest_bad = h;
-      // too deep: the crouch does not work here; the lowest that works decides
-      double good = highest;
-      while (!Sample(good).ok && good > h + 0.05) good -= 0.05;
-      if (!Sample(good).ok) {
-        return MakeError(ErrorCode::kInfeasible, under + ": crouch-walk does not work for this body at any hip height from " +
-                                                     Metres(h) + " to " + Metres(highest));
-      }
-      double bad = h;
-      while (good - bad > 0.002) {
-        const double mid = 0.5 * (good + bad);
-        (Sample(mid).ok ? good : bad) = mid;
-      }
-      if (Sample(good).top > target) {
+      // too deep: the lowest crouch that works decides
+      auto lowest = LowestCrouch(h);
+      if (!lowest) {
         return MakeError(ErrorCode::kInfeasible,
-                         under + ": underside at " + Metres(clearance) + " is lower than the lowest crouch needs (" +
-                             Metres(Sample(good).top + scene_.margin) + ": the body's top at " + Metres(Sample(good).top) +
-                             " crouch-walking at hip_height " + Metres(good) + " + margin " + Metres(scene_.margin) + ")");
+                         under + ": crouch-walk does not work for this body at any hip height up to " + Metres(highest));
       }
-      h = good;
+      if (Sample(*lowest).top > target) return too_low(*lowest);
+      bracket();
+      if (below < 0.0) below = *lowest;
       continue;
     }
     const double miss = target - sample.top;  // > 0: room to spare
-    if (miss >= 0.0 && (miss < 0.003 || h >= highest - 1e-9)) {
-      found = h;
-      break;
+    if (miss >= 0.0 && (miss < 0.01 || h >= highest - 1e-9)) {
+      hip_heights_[key] = h;
+      return h;
     }
-    double slope = 1.3;
-    if (previous_h >= 0.0 && std::abs(h - previous_h) > 1e-4) slope = std::clamp((sample.top - previous_top) / (h - previous_h), 0.5, 3.0);
-    previous_h = h;
-    previous_top = sample.top;
-    double next = h + (miss - 0.001) / slope;
-    if (lowest_bad) next = std::max(next, *lowest_bad + 0.002);
-    h = std::min(highest, next);
+    bracket();
   }
-  if (!found) {
-    // the secant did not settle: take the highest sample that clears
-    for (const auto& [k, sample] : samples_) {
-      if (sample.ok && sample.top <= target && (!found || k * 1e-5 > *found)) found = k * 1e-5;
-    }
-    if (!found) return MakeError(ErrorCode::kInfeasible, under + ": no crouch found under " + Metres(clearance));
-  }
-  hip_heights_[key] = *found;
-  return *found;
+  if (below < 0.0) return MakeError(ErrorCode::kInfeasible, under + ": no crouch found under " + Metres(clearance));
+  hip_heights_[key] = below;
+  return below;
 }
 
 // how far from the feet the body reaches, horizontally, with any part that comes within the margin
@@ -565,7 +601,12 @@ Status Planner::AddMotion(SequenceBuilder* builder, const std::string& motion, s
   const double heading = builder->heading();
   std::vector<ParamSetting> all = SettingsOf(motion).values;
   all.insert(all.end(), settings.begin(), settings.end());
+  const auto started = std::chrono::steady_clock::now();
   auto part = builder->Add({motion, all, "plan: " + motion + " " + std::to_string(planned_.size() + 1)});
+  if (debug_) {
+    std::fprintf(stderr, "  %-12s %s %6.0f us\n", motion.c_str(), part ? "ok  " : "fail",
+                 std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - started).count());
+  }
   if (!part) return part.error();
   PlannedMotion m;
   m.motion = motion;
@@ -695,7 +736,7 @@ Status Planner::AddCrouchWalk(SequenceBuilder* builder, double length, const Cro
 
 // time to follow a path, for choosing between routes: walking, crouching and their transitions
 double Planner::EstimateTime(const std::vector<Vec2>& path) {
-  const double walk_speed = 0.65 * 110.0 / 60.0, crouch_speed = 0.40 * 90.0 / 60.0;
+  const double walk_speed = kWalkSpeed * Scale(), crouch_speed = kCrouchSpeed * Scale();
   double time = 0.0;
   for (std::size_t i = 0; i + 1 < path.size(); ++i) {
     const double length = (path[i + 1] - path[i]).norm();
@@ -836,7 +877,9 @@ Expected<Plan> Planner::Run() {
     std::string choice = "one route: " + Metres(total_length(route)) + ", about " + FormatFixed(time_under, 1) + " s";
     if (any_low) {
       const std::vector<Rect> around_rects = BlockingRects(true, radius_, extra_);
-      auto around = Route(points, around_rects);
+      // (only a way around short enough to be quicker can win: walking it all takes at least its length
+      // over the walking speed)
+      auto around = Route(points, around_rects, time_under * kWalkSpeed * Scale());
       if (around) {
         const double time_around = EstimateTime(*around);
         const std::string both = "under the overhead obstacles " + Metres(total_length(route)) + " in about " +
@@ -849,7 +892,7 @@ Expected<Plan> Planner::Run() {
           choice = "under the overhead obstacles, the quicker: " + both;
         }
       } else {
-        choice = "under the overhead obstacles: there is no way around them";
+        choice = "under the overhead obstacles: there is no way around them that is quicker";
       }
     }
     std::vector<Vec2> path;
@@ -1025,7 +1068,8 @@ Expected<Plan> Planner::Generate(const std::vector<Vec2>& path, const SceneChair
   }
   const std::vector<Crouch>& run_crouch = runs;
 
-  SequenceBuilder builder(skeleton_, Trial(), GroundToWorld(first), first_heading);
+  SequenceBuilder builder(skeleton_, Trial(), GroundToWorld(first), first_heading, false);
+  builder.ReserveFrames(std::size_t(EstimateTime(path) * scene_.fps * 1.5) + 600);
   auto here = [&] { return Vec2(builder.position().x(), builder.position().z()); };
   if (start_chair != nullptr) {
     if (Status s = AddMotion(&builder, "stand-up", {{"chair_height", FormatExact(start_chair->seat_height)}},
@@ -1133,6 +1177,11 @@ Expected<Plan> Planner::Generate(const std::vector<Vec2>& path, const SceneChair
   // where it ends standing: before sitting down, or at the end
   Vec2 standing = here();
   if (goal_chair != nullptr && !planned_.empty()) standing = planned_.back().start_position;
+  if (debug_) {
+    double generating = 0.0;
+    for (double us : builder.part_microseconds()) generating += us;
+    std::fprintf(stderr, "(of which generating     %8.0f us)\n", generating);
+  }
   Stamp("motions");
   auto clip = builder.Join();
   Stamp("join");

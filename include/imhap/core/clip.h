@@ -97,14 +97,21 @@ int FrameIntervals(double duration, double fps);
 // skeletons differ. An empty `clip` becomes a copy of `next`.
 Status AppendClip(Clip* clip, const Clip& next, double max_jump = 1e-3);
 
+// The same with `next` placed on the way in (as PlaceClip(next, offset, heading) would place it;
+// `next` itself is left as it is): one pass over the frames instead of two.
+Status AppendClip(Clip* clip, const Clip& next, double max_jump, const Vec3& offset, double heading);
+
 // Moves a whole clip on the ground: every position is turned by `heading` (rad about +Y) and
 // moved by `offset` (its y should be 0), every world orientation turned; chairs, CoM targets and
 // the motions' end placements follow.
 void PlaceClip(Clip* clip, const Vec3& offset, double heading);
 
-// The same for one frame: positions turned by `turn` about the vertical through the origin and
-// moved by `offset`, world orientations turned (`rotation` is turn's matrix).
-void PlaceFrame(ClipFrame* frame, const Quat& turn, const Eigen::Matrix3d& rotation, const Vec3& offset);
+// The same for one frame: positions turned by `heading` about the vertical through the origin and
+// moved by `offset`, world orientations turned.
+void PlaceFrame(ClipFrame* frame, const Vec3& offset, double heading);
+
+// PlaceClip for everything but the frames (the motions' end places, CoM targets, chairs).
+void PlaceRecords(Clip* clip, const Vec3& offset, double heading);
 
 // Reverses a clip frame for frame (times run forward again; keyframe and phase labels follow
 // their frames). sit-down is stand-up reversed, rise is squat reversed.

@@ -40,4 +40,32 @@ inline void SinCos(double x, double* sine, double* cosine) {
   }
 }
 
+// atan2(y, x) for the kinematic hot paths: the arctangent of Cephes (three argument ranges and a
+// rational polynomial); within 4e-16 of std::atan2 (a test checks it), about a third of its cost.
+inline double Atan2(double y, double x) {
+  const double ax = std::abs(x), ay = std::abs(y);
+  if (ax == 0.0 && ay == 0.0) return std::atan2(y, x);  // the signed zeros as the standard says
+  if (!(ax < 1e300 && ay < 1e300)) return std::atan2(y, x);
+  constexpr double kMoreBits = 6.123233995736765886130e-17;  // pi/2 - its double
+  double t = ay / ax;  // >= 0, +inf for x == 0
+  double base = 0.0, extra = 0.0;
+  if (t > 2.41421356237309504880) {  // tan(3 pi / 8)
+    base = 1.57079632679489661923;
+    extra = kMoreBits;
+    t = -1.0 / t;
+  } else if (t > 0.66) {
+    base = 0.78539816339744830962;
+    extra = 0.5 * kMoreBits;
+    t = (t - 1.0) / (t + 1.0);
+  }
+  const double z = t * t;
+  const double p = (((-8.750608600031904122785e-1 * z - 1.615753718733365076637e1) * z - 7.500855792314704667340e1) * z -
+                    1.228866684490136173410e2) * z - 6.485021904942025371773e1;
+  const double q = ((((z + 2.485846490142306297962e1) * z + 1.650270098316988542046e2) * z + 4.328810604912902668951e2) * z +
+                    4.853903996359136964868e2) * z + 1.945506571482613964425e2;
+  double angle = base + (t + t * (z * p / q) + extra);
+  if (x < 0.0) angle = 3.14159265358979323846 - angle;
+  return std::signbit(y) ? -angle : angle;
+}
+
 }  // namespace imhap

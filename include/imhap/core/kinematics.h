@@ -3,6 +3,7 @@
 
 #include <array>
 
+#include "imhap/core/fast_math.h"
 #include "imhap/core/skeleton.h"
 
 namespace imhap {
@@ -67,7 +68,7 @@ Vec3 SagittalForwardKinematics(const Skeleton& skeleton, const SagittalPose& sag
 
 // Pitch of a link whose rest direction points straight down (-Y) so that it points along `d`
 // (a (z, y) vector): a down vector pitched by p points to (-sin p, -cos p).
-inline double PitchOfDownLink(const Vec2& d) { return std::atan2(-d.x(), -d.y()); }
+inline double PitchOfDownLink(const Vec2& d) { return Atan2(-d.x(), -d.y()); }
 
 // Solution of a two-link chain in the sagittal plane, as the world pitches of both links
 // (rest direction down, as legs and arms).

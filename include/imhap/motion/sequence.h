@@ -53,9 +53,12 @@ Expected<std::vector<Clip>> GenerateSequenceParts(const Skeleton& skeleton, std:
 // caller can try other parameters.
 class SequenceBuilder {
  public:
-  // the first motion starts at `position` (on the floor) facing `heading` (rad about +Y)
+  // the first motion starts at `position` (on the floor) facing `heading` (rad about +Y). With
+  // `keep_parts` false each part is joined to the clip as soon as it is made (and only the last is
+  // kept), which touches far less memory for long sequences; parts() then holds the last part only,
+  // its records placed but its frames where the motion made them (the joined clip has them placed).
   SequenceBuilder(const Skeleton& skeleton, const GenerateOptions& options, const Vec3& position = Vec3::Zero(),
-                  double heading = 0.0);
+                  double heading = 0.0, bool keep_parts = true);
 
   // generates `step` and appends it; fails naming step.where when the motion is unknown, a
   // setting is bad, its start posture is not the previous motion's end posture, or the geometry
@@ -74,11 +77,15 @@ class SequenceBuilder {
   const std::vector<double>& part_microseconds() const { return microseconds_; }
   // the parts joined into one clip (the builder is left empty)
   Expected<Clip> Join();
+  // room for this many frames in the joined clip (when parts are not kept)
+  void ReserveFrames(std::size_t frames) { joined_.frames.reserve(frames); }
 
  private:
   const Skeleton* skeleton_;
   GenerateOptions options_;
+  bool keep_parts_ = true;
   std::vector<Clip> parts_;
+  Clip joined_;  // when parts are not kept
   std::vector<std::string> wheres_;
   std::vector<ParamSetting> carried_;  // the latest value of every parameter used so far, as text
   std::vector<double> microseconds_;
