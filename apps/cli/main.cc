@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -346,7 +347,7 @@ int RunCheck(const CheckArgs& args) {
 // --- plan -----------------------------------------------------------------------------------
 struct PlanArgs {
   std::string scene;
-  std::optional<std::uint64_t> random_seed;
+  std::optional<std::int64_t> random_seed;
   std::string scene_out;
   std::vector<std::string> outputs;
   std::string plan_out;
@@ -368,7 +369,7 @@ int RunPlan(const PlanArgs& args) {
   if (args.scene.empty() == !args.random_seed) return Fail("plan takes a scene file or --random SEED (one of them)");
   Scene scene;
   if (args.random_seed) {
-    scene = MakeRandomScene(RandomSceneOptions{}, *args.random_seed);
+    scene = MakeRandomScene(RandomSceneOptions{}, std::uint64_t(*args.random_seed));
   } else {
     auto loaded = LoadSceneFile(args.scene);
     if (!loaded) return Fail(loaded.error().message);
@@ -534,7 +535,8 @@ int main(int argc, char** argv) {
   PlanArgs plan_args;
   CLI::App* plan = app.add_subcommand("plan", "plan a route through a scene and generate its motions");
   plan->add_option("scene", plan_args.scene, "scene file (.json, docs/scenes.md)");
-  plan->add_option("--random", plan_args.random_seed, "plan through a seeded random room instead (20 m x 6 m, boxes and ducts)");
+  plan->add_option("--random", plan_args.random_seed, "plan through a seeded random room instead (20 m x 6 m, boxes and ducts)")
+      ->check([](const std::string& value) { return value.rfind('-', 0) == 0 ? std::string("a seed is 0 or more") : std::string(); });
   plan->add_option("--scene-out", plan_args.scene_out, "write the scene planned through as JSON (with --random: to keep it)");
   plan->add_option("-o,--output", plan_args.outputs, "output clip file: .bvh or .json (repeat -o for more)")
       ->expected(1)

@@ -27,7 +27,9 @@ constexpr double kMaxCrouchStep = 0.60;  // m
 constexpr double kShortestCrouch = 0.05; // m, crouch-walk's shortest step: shorter stretches squat and rise on the spot
 constexpr double kWalkSpeed = 0.65 * 110.0 / 60.0;   // m/s, the default walk (for the adult's 1.75 m)
 constexpr double kCrouchSpeed = 0.40 * 90.0 / 60.0;  // m/s, the default crouch-walk
-constexpr double kCornerPush = 1e-6;     // m, corners of grown footprints lie this far outside them
+constexpr double kCornerPush = 1e-6;
+constexpr int kMaxSteps = 200;           // the most steps walk and crouch-walk take in one motion
+constexpr double kMaxExtent = 1e3;       // m, every place and size in a scene is within this     // m, corners of grown footprints lie this far outside them
 
 std::string Point(const Vec2& p) { return "[" + FormatFixed(p.x(), 2) + ", " + FormatFixed(p.y(), 2) + "]"; }
 std::string Metres(double v) { return FormatFixed(v, 2) + " m"; }
@@ -241,6 +243,7 @@ class Planner {
   Status AddCrouchWalk(SequenceBuilder* builder, double length, const Crouch& crouch);
   std::string CrouchWhy(const Crouch& crouch) const;
   std::vector<ParamSetting> CrouchPosture(double hip_height);
+  void CheckParts(const Clip& clip, std::size_t keep);
   Status AddMotion(SequenceBuilder* builder, const std::string& motion, std::vector<ParamSetting> settings,
                    const std::string& why);
   double StandingNeed() const { return skeleton_.stature + scene_.margin; }
@@ -270,6 +273,10 @@ class Planner {
   std::optional<double> lowest_crouch_;  // m, the lowest hip height the crouch works at, once known
   std::map<std::pair<int, int>, double> reaches_;  // (hip cm, clearance cm) -> reach
   std::vector<PlannedMotion> planned_;
+  std::size_t checked_ = 0;                        // parts checked for collisions
+  CollisionReport collisions_;                     // of those parts
+  std::vector<CollisionObject> obstacle_objects_;  // the scene's obstacles as collision objects
+  Scene chairs_only_;                              // the scene without its obstacles
   std::vector<PlanStretch> stretches_;
   std::vector<std::string> notes_;         // this attempt's
   std::vector<std::string> replan_notes_;  // why each earlier attempt was planned again
@@ -281,10 +288,37 @@ class Planner {
 const Settings& Planner::SettingsOf(const std::string& motion) { return settings_[motion]; }
 
 Status Planner::Validate() {
+  // places and sizes within kMaxExtent (1 km: a longer route is hundreds of megabytes of frames)
+  auto within = [&](double v, const std::string& what) -> Status {
+    if (std::abs(v) <= kMaxExtent) return {};
+    return MakeError(ErrorCode::kOutOfRange, scene_.source + ": " + what + ": " + FormatNumber(v) + " m is outside [" +
+                                                 FormatNumber(-kMaxExtent) + ", " + FormatNumber(kMaxExtent) + "] m");
+  };
+  std::vector<std::pair<double, std::string>> values = {{scene_.start.position.x(), "start.position[0]"},
+                                                         {scene_.start.position.y(), "start.position[1]"},
+                                                         {scene_.goal.position.x(), "goal.position[0]"},
+                                                         {scene_.goal.position.y(), "goal.position[1]"}};
+  for (std::size_t i = 0; i < scene_.waypoints.size(); ++i) {
+    values.push_back({scene_.waypoints[i].x(), "waypoints[" + std::to_string(i) + "][0]"});
+    values.push_back({scene_.waypoints[i].y(), "waypoints[" + std::to_string(i) + "][1]"});
+  }
+  for (const Obstacle& o : scene_.obstacles) {
+    for (int k = 0; k < 3; ++k) {
+      values.push_back({o.box.center[k], o.where + ".center[" + std::to_string(k) + "]"});
+      values.push_back({o.box.size[k], o.where + ".size[" + std::to_string(k) + "]"});
+    }
+  }
+  for (const SceneChair& c : scene_.chairs) {
+    values.push_back({c.position.x(), c.where + ".position[0]"});
+    values.push_back({c.position.y(), c.where + ".position[1]"});
+  }
+  for (const auto& [v, what] : values) {
+    if (Status s = within(v, what); !s) return s;
+  }
   for (const auto& [motion, values] : scene_.motion_settings) {
     for (const ParamSetting& s : values) {
       const bool crouch = motion == "crouch-walk" || motion == "crouch-turn" || motion == "squat" || motion == "rise";
-      const bool planned = s.name == "steps" || ((motion == "turn" || motion == "crouch-turn") && s.name == "angle") ||
+      const bool planned = ((motion == "walk" || motion == "crouch-walk") && s.name == "steps") || ((motion == "turn" || motion == "crouch-turn") && s.name == "angle") ||
                            (crouch && s.name == "hip_height") ||
                            ((motion == "stand-up" || motion == "sit-down") && s.name == "chair_height") ||
                            ((motion == "walk" || motion == "crouch-walk") && s.name == "lead");
@@ -574,7 +608,8 @@ double Planner::WalkClearance(const Vec2& a, const Vec2& b, std::string* under) 
   return clearance;
 }
 
-// the stretches of a -> b that need a crouch, merged where they come too close to stand between
+// the stretches of a -> b where the body meets a low overhead obstacle, by where they begin (for
+// the route's time estimate; Generate finds the crouched stretches along the whole path)
 std::vector<Crouch> Planner::CrouchesAlong(const Vec2& a, const Vec2& b) {
   const double length = (b - a).norm();
   std::vector<Crouch> crouches;
@@ -619,7 +654,30 @@ Status Planner::AddMotion(SequenceBuilder* builder, const std::string& motion, s
   m.end_heading = builder->heading();
   m.reason = why;
   planned_.push_back(m);
+  CheckParts(builder->joined(), 2);
   return {};
+}
+
+// The collision check, part by part while their frames are fresh in memory: every part but the
+// last `keep` (whether a chair is exempt depends on the motions up to two after it). Each part's
+// first frame is the one before's last, checked with it.
+void Planner::CheckParts(const Clip& clip, std::size_t keep) {
+  if (obstacle_objects_.empty() && !scene_.obstacles.empty()) {
+    for (const Obstacle& o : scene_.obstacles) obstacle_objects_.push_back({o.name, o.box, {}});
+    chairs_only_ = scene_;
+    chairs_only_.obstacles.clear();
+  }
+  while (checked_ + keep < planned_.size()) {
+    std::vector<CollisionObject> objects = obstacle_objects_;
+    if (!chairs_only_.chairs.empty()) {
+      std::vector<CollisionObject> chairs = SceneCollisionObjects(chairs_only_, clip);
+      objects.insert(objects.end(), chairs.begin(), chairs.end());
+    }
+    const PlannedMotion& m = planned_[checked_];
+    const int first = checked_ == 0 ? m.first_frame : m.first_frame + 1;
+    MergeCollisionReport(&collisions_, CheckClipCollisions(clip, capsules_, objects, scene_.margin, first, m.last_frame));
+    ++checked_;
+  }
 }
 
 Status Planner::AddTurn(SequenceBuilder* builder, double heading, const std::string& why, const Crouch* crouched) {
@@ -657,6 +715,12 @@ Status Planner::AddWalk(SequenceBuilder* builder, double length, const std::stri
   }
   const Settings& walk = SettingsOf("walk");
   const double preferred = walk.Number("step_length").value_or(0.65 * Scale());
+  // a walk has at most kMaxSteps steps: a longer stretch is walked in parts of kMaxSteps / 2
+  if (length > kMaxSteps * preferred) {
+    const double part = 0.5 * kMaxSteps * preferred;
+    if (Status s = AddWalk(builder, part, why); !s) return s;
+    return AddWalk(builder, length - part, why);
+  }
   const double standing = RadiansToDegrees(WalkStandingAngle(skeleton_));
   const double leg = WalkLegLength(skeleton_);
   const int n0 = std::max(1, int(std::lround(length / preferred)));
@@ -713,6 +777,11 @@ Status Planner::AddCrouchWalk(SequenceBuilder* builder, double length, const Cro
   }
   const std::string why = CrouchWhy(crouch);
   const double preferred = SettingsOf("crouch-walk").Number("step_length").value_or(0.40 * Scale());
+  if (length > kMaxSteps * preferred) {
+    const double part = 0.5 * kMaxSteps * preferred;
+    if (Status s = AddCrouchWalk(builder, part, crouch); !s) return s;
+    return AddCrouchWalk(builder, length - part, crouch);
+  }
   const int n0 = std::max(1, int(std::lround(length / preferred)));
   Error last;
   for (int k = 0; k < 8; ++k) {
@@ -734,7 +803,10 @@ Status Planner::AddCrouchWalk(SequenceBuilder* builder, double length, const Cro
                                                crouch.under + (last.message.empty() ? "" : ": " + last.message));
 }
 
-// time to follow a path, for choosing between routes: walking, crouching and their transitions
+// Time to follow a path, for choosing between routes: walking, crouching and their transitions,
+// at the default speeds scaled by the body's size; each low overhead obstacle met on a segment
+// costs a squat and a rise (3 s) and about 0.5 m of crouching either side; each 45 deg of corner
+// costs a pair of turning steps (0.9 s).
 double Planner::EstimateTime(const std::vector<Vec2>& path) {
   const double walk_speed = kWalkSpeed * Scale(), crouch_speed = kCrouchSpeed * Scale();
   double time = 0.0;
@@ -755,8 +827,6 @@ double Planner::EstimateTime(const std::vector<Vec2>& path) {
   }
   return time;
 }
-
-
 
 // is standing at p under a low overhead obstacle?
 bool Planner::UnderLow(const Vec2& p) const {
@@ -934,14 +1004,14 @@ Expected<Plan> Planner::Run() {
                            Metres(scene_.margin));
     }
     double shortfall = scene_.margin - hit.min_distance + 0.02;
-    const bool crouched = motion == "crouch-walk" || motion == "crouch-turn";
+    const bool crouched = motion == "crouch-walk" || motion == "crouch-turn" || motion == "squat" || motion == "rise";
     const bool overhead = source < int(scene_.obstacles.size()) && scene_.obstacles[source].kind == ObstacleKind::kOverhead;
     if (crouched && !overhead) {
       // crouched, the arms reach forward beyond the clearance radius: keep clear by all of it
       shortfall = std::max(shortfall, CrouchReach() - radius_ - extra_[source]);
     }
     extra_[source] += shortfall;
-    if (crouched && overhead) lower_[source] += shortfall;
+    if (crouched && overhead && motion != "squat" && motion != "rise") lower_[source] += shortfall;
     replan_notes_.push_back("attempt " + std::to_string(attempt + 1) + ": the " + motion + " at frame " + std::to_string(hit.frame) +
                      (hit.min_distance < 0.0 ? " came " + Metres(-hit.min_distance) + " into '" : " came within " + Metres(hit.min_distance) + " of '") +
                      hit.object + "' (" + hit.segment +
@@ -962,6 +1032,8 @@ Expected<Plan> Planner::Generate(const std::vector<Vec2>& path, const SceneChair
                                  const SceneChair* goal_chair, const Vec2& first, double first_heading) {
   planned_.clear();
   stretches_.clear();
+  checked_ = 0;
+  collisions_ = CollisionReport{};
   notes_.clear();
 
   // the crouched stretches, in distance along the whole path: for every low overhead obstacle, each
@@ -1098,7 +1170,12 @@ Expected<Plan> Planner::Generate(const std::vector<Vec2>& path, const SceneChair
       const Vec2 toward = b - here();
       // (a segment too short to walk is left out, and so is the turn onto it)
       const bool walked_only = !piece.crouched && (k + 1 == pieces.size() || pieces[k + 1].segment != piece.segment);
-      if (toward.norm() > 1e-4 && !(walked_only && toward.norm() < kMinWalkStep)) {
+      if (walked_only && toward.norm() >= 1e-4 && toward.norm() < kMinWalkStep) {
+        notes_.push_back("a walk of " + Metres(toward.norm()) + " from " + Point(here()) + " to " + Point(b) +
+                         " is shorter than the shortest step (" + Metres(kMinWalkStep) + ") and was left out");
+        continue;
+      }
+      if (toward.norm() > 1e-4) {
         const std::string why = k == 0 ? "the start: turning onto the path" : "a corner of the path at " + Point(here());
         if (Status s = AddTurn(&builder, DirectionHeading(toward), why, crouched_run >= 0 ? &run_crouch[crouched_run] : nullptr);
             !s) {
@@ -1192,8 +1269,8 @@ Expected<Plan> Planner::Generate(const std::vector<Vec2>& path, const SceneChair
   plan.notes = replan_notes_;
   plan.notes.insert(plan.notes.end(), notes_.begin(), notes_.end());
   plan.goal_error = (standing - path.back()).norm();
-  const std::vector<CollisionObject> objects = SceneCollisionObjects(scene_, plan.clip);
-  plan.collisions = CheckClipCollisions(plan.clip, capsules_, objects, scene_.margin);
+  CheckParts(plan.clip, 0);
+  plan.collisions = collisions_;
   Stamp("collisions");
   return plan;
 }

@@ -289,10 +289,22 @@ CollisionReport CheckClipCollisions(const Clip& clip, std::span<const CollisionO
   return CheckClipCollisions(clip, MakeCapsuleModel(clip.skeleton), objects, margin);
 }
 
+void MergeCollisionReport(CollisionReport* report, const CollisionReport& later) {
+  if (later.frame >= 0 && (report->frame < 0 || later.min_distance < report->min_distance)) {
+    report->min_distance = later.min_distance;
+    report->frame = later.frame;
+    report->segment = later.segment;
+    report->object = later.object;
+  }
+  report->frames_below_margin += later.frames_below_margin;
+  if (report->first_frame_below_margin < 0) report->first_frame_below_margin = later.first_frame_below_margin;
+}
+
 CollisionReport CheckClipCollisions(const Clip& clip, const CapsuleModel& model,
-                                    std::span<const CollisionObject> objects, double margin) {
+                                    std::span<const CollisionObject> objects, double margin, int first_frame,
+                                    int last_frame) {
   CollisionReport report;
-  const int frame_count = int(clip.frames.size());
+  const int frame_count = last_frame < 0 ? int(clip.frames.size()) : std::min(int(clip.frames.size()), last_frame + 1);
   const int object_count = int(objects.size());
   const int capsule_count = model.size();
   if (frame_count == 0 || object_count == 0 || capsule_count == 0) return report;
@@ -318,7 +330,7 @@ CollisionReport CheckClipCollisions(const Clip& clip, const CapsuleModel& model,
     }
   };
 
-  for (int first = 0; first < frame_count; first += kBlock) {
+  for (int first = std::max(0, first_frame); first < frame_count; first += kBlock) {
     const int count = std::min(kBlock, frame_count - first);
     // pose the block's frames, each frame's bounds and the block's
     Vec3 block_lo = Vec3::Constant(kInfinity), block_hi = Vec3::Constant(-kInfinity);

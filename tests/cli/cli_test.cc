@@ -375,13 +375,33 @@ TEST_F(Cli, BadScenesFailClearlyAndWriteNothing) {
   r = Run("plan stool.json -o x.bvh");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("chair 'stool' (seat_height 1.10 m) does not suit this body"), std::string::npos) << r.err;
+  // no route: the goal walled in; an overhang lower than the lowest crouch across a corridor
+  std::ofstream(folder_ / "walled.json") << R"({"start": {"position": [0, 0]}, "goal": {"position": [0, 5]}, "obstacles": [
+      {"name": "n", "kind": "blocking", "center": [0, 1, 6], "size": [3, 2, 0.2]},
+      {"name": "s", "kind": "blocking", "center": [0, 1, 4], "size": [3, 2, 0.2]},
+      {"name": "e", "kind": "blocking", "center": [1.4, 1, 5], "size": [0.2, 2, 2.2]},
+      {"name": "w", "kind": "blocking", "center": [-1.4, 1, 5], "size": [0.2, 2, 2.2]}]})";
+  r = Run("plan walled.json -o x.bvh --plan-out x.plan.json");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("walled.json: no route from [0.00, 0.00] to [0.00, 5.00]"), std::string::npos) << r.err;
+  std::ofstream(folder_ / "pipe.json") << R"({"start": {"position": [0, 0]}, "goal": {"position": [0, 5]}, "obstacles": [
+      {"name": "pipe", "kind": "overhead", "center": [0, 0.6, 2.5], "size": [1.6, 0.1, 0.3]},
+      {"name": "left", "kind": "blocking", "center": [0.8, 1, 2.5], "size": [0.1, 2, 8]},
+      {"name": "right", "kind": "blocking", "center": [-0.8, 1, 2.5], "size": [0.1, 2, 8]},
+      {"name": "back", "kind": "blocking", "center": [0, 1, -1.5], "size": [1.7, 2, 0.1]},
+      {"name": "front", "kind": "blocking", "center": [0, 1, 6.5], "size": [1.7, 2, 0.1]}]})";
+  r = Run("plan pipe.json -o x.bvh --plan-out x.plan.json");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("the way passes under overhead obstacle 'pipe' (pipe.json: obstacles[0] ('pipe')): underside at 0.55 m"),
+            std::string::npos)
+      << r.err;
   // neither a scene nor --random, or both
   EXPECT_EQ(Run("plan -o x.bvh").code, 2);
   EXPECT_EQ(Run("plan inside.json --random 3 -o x.bvh").code, 2);
   EXPECT_EQ(Run("plan inside.json -o x.fbx").code, 2);
   EXPECT_FALSE(Exists("x.bvh"));
   EXPECT_FALSE(Exists("x.plan.json"));
-  EXPECT_EQ(OutputFiles(), 3);  // the three scene files
+  EXPECT_EQ(OutputFiles(), 5);  // the five scene files
 }
 
 }  // namespace

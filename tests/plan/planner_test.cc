@@ -334,6 +334,20 @@ TEST(Planner, OtherBodies) {
   }
 }
 
+TEST(Planner, LongStretchesAreWalkedInParts) {
+  // 150 m straight: more than one walk's 200 steps
+  const Scene scene = FromText(R"({"start": {"position": [0, 0], "heading": 0}, "goal": {"position": [0, 150]}})");
+  auto plan = PlanScene(scene, AdultMale());
+  ASSERT_TRUE(plan.has_value()) << plan.error().message;
+  ASSERT_GE(plan->motions.size(), 2u);
+  for (const PlannedMotion& m : plan->motions) EXPECT_EQ(m.motion, "walk");
+  EXPECT_LT((plan->motions.back().end_position - Vec2(0.0, 150.0)).norm(), 1e-9);
+  EXPECT_TRUE(CheckClip(plan->clip).passed());
+  // and a scene beyond 1 km is refused, naming the field
+  EXPECT_EQ(PlanScene(FromText(R"({"start": {"position": [0, 0]}, "goal": {"position": [0, 2500]}})"), AdultMale()).error().message,
+            "test.json: goal.position[1]: 2500 m is outside [-1000, 1000] m");
+}
+
 TEST(Planner, DeterministicOutput) {
   const Scene scene = LoadExample("office.json");
   auto a = PlanScene(scene, AdultMale());

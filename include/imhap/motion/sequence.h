@@ -77,6 +77,8 @@ class SequenceBuilder {
   const std::vector<double>& part_microseconds() const { return microseconds_; }
   // the parts joined into one clip (the builder is left empty)
   Expected<Clip> Join();
+  // the clip joined so far (when parts are not kept)
+  const Clip& joined() const { return joined_; }
   // room for this many frames in the joined clip (when parts are not kept)
   void ReserveFrames(std::size_t frames) { joined_.frames.reserve(frames); }
 

@@ -166,9 +166,15 @@ struct CollisionReport {
 // bounding box against each object's, per block of frames) skips only pairs that can neither
 // beat the minimum found so far nor come within the margin.
 CollisionReport CheckClipCollisions(const Clip& clip, std::span<const CollisionObject> objects, double margin);
-// The same with a prebuilt capsule model of clip.skeleton.
+// The same with a prebuilt capsule model of clip.skeleton, for the frames first_frame to
+// last_frame (inclusive; -1: the last).
 CollisionReport CheckClipCollisions(const Clip& clip, const CapsuleModel& model,
-                                    std::span<const CollisionObject> objects, double margin);
+                                    std::span<const CollisionObject> objects, double margin, int first_frame = 0,
+                                    int last_frame = -1);
+
+// Adds the report of later frames to `report` (as if both had been checked at once: the least
+// distance, the earlier place among equal ones, the frames below the margin summed).
+void MergeCollisionReport(CollisionReport* report, const CollisionReport& later);
 
 // The objects of a scene for a clip placed in it: every obstacle's box (named as the obstacle),
 // and for each chair its seat box (named as the chair) and, when back_height > 0, its backrest
