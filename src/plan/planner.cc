@@ -675,7 +675,8 @@ void Planner::CheckParts(const Clip& clip, std::size_t keep) {
     }
     const PlannedMotion& m = planned_[checked_];
     const int first = checked_ == 0 ? m.first_frame : m.first_frame + 1;
-    MergeCollisionReport(&collisions_, CheckClipCollisions(clip, capsules_, objects, scene_.margin, first, m.last_frame));
+    MergeCollisionReport(&collisions_, CheckClipCollisions(clip, capsules_, objects, scene_.margin, first, m.last_frame,
+                                                           collisions_.min_distance));
     ++checked_;
   }
 }

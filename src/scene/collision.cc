@@ -302,7 +302,7 @@ void MergeCollisionReport(CollisionReport* report, const CollisionReport& later)
 
 CollisionReport CheckClipCollisions(const Clip& clip, const CapsuleModel& model,
                                     std::span<const CollisionObject> objects, double margin, int first_frame,
-                                    int last_frame) {
+                                    int last_frame, double known_min) {
   CollisionReport report;
   const int frame_count = last_frame < 0 ? int(clip.frames.size()) : std::min(int(clip.frames.size()), last_frame + 1);
   const int object_count = int(objects.size());
@@ -321,11 +321,12 @@ CollisionReport CheckClipCollisions(const Clip& clip, const CapsuleModel& model,
   std::vector<std::pair<double, int>> order(object_count);  // (block gap, object)
 
   // the best so far, with its place as (frame, object, capsule) for ties
-  double best = kInfinity;
+  // (a minimum known from other frames bounds the search: only what beats it is placed)
+  double best = known_min;
   int best_frame = -1, best_object = -1, best_capsule = -1;
   auto take = [&](double distance, int frame, int object, int capsule) {
-    if (distance < best || (distance == best && std::tie(frame, object, capsule) <
-                                                     std::tie(best_frame, best_object, best_capsule))) {
+    if (distance < best || (best_frame >= 0 && distance == best &&
+                            std::tie(frame, object, capsule) < std::tie(best_frame, best_object, best_capsule))) {
       best = distance, best_frame = frame, best_object = object, best_capsule = capsule;
     }
   };

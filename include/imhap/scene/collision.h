@@ -167,10 +167,12 @@ struct CollisionReport {
 // beat the minimum found so far nor come within the margin.
 CollisionReport CheckClipCollisions(const Clip& clip, std::span<const CollisionObject> objects, double margin);
 // The same with a prebuilt capsule model of clip.skeleton, for the frames first_frame to
-// last_frame (inclusive; -1: the last).
+// last_frame (inclusive; -1: the last). `known_min`, the least distance already found elsewhere
+// (other frames), bounds the search: the report then has a place only for a distance below it
+// (frame -1 otherwise), which is what MergeCollisionReport needs; frames_below_margin is exact.
 CollisionReport CheckClipCollisions(const Clip& clip, const CapsuleModel& model,
                                     std::span<const CollisionObject> objects, double margin, int first_frame = 0,
-                                    int last_frame = -1);
+                                    int last_frame = -1, double known_min = std::numeric_limits<double>::infinity());
 
 // Adds the report of later frames to `report` (as if both had been checked at once: the least
 // distance, the earlier place among equal ones, the frames below the margin summed).
