@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <limits>
+#include <new>
 #include <optional>
 #include <string>
 #include <vector>
@@ -493,7 +494,18 @@ int RunDemo(const std::string& folder, double fps, const BodyOptions& body) {
 
 }  // namespace
 
+int Run(int argc, char** argv);
+
 int main(int argc, char** argv) {
+  // (out of memory: a clear message and the bad-input exit code rather than an abort)
+  try {
+    return Run(argc, argv);
+  } catch (const std::bad_alloc&) {
+    return Fail("out of memory");
+  }
+}
+
+int Run(int argc, char** argv) {
   CLI::App app{"imhap: procedural human motion (stand up, sit down, squat, rise, walk, crouch walk, turn)", "imhap"};
   app.set_version_flag("--version", "imhap 0.1.0");
   app.require_subcommand(1);

@@ -19,7 +19,7 @@ namespace imhap {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kTurnThreshold = DegreesToRadians(0.05);  // smaller heading changes are not turned
+constexpr double kTurnThreshold = DegreesToRadians(0.01);  // smaller heading changes are not turned (Simplify drops them)
 constexpr double kMinWalkStep = 0.15;    // m, the shortest walk step tried (at reduced leg angles)
 constexpr double kMaxWalkStep = 0.85;    // m
 constexpr double kMinCrouchStep = 0.10;  // m
@@ -27,9 +27,10 @@ constexpr double kMaxCrouchStep = 0.60;  // m
 constexpr double kShortestCrouch = 0.05; // m, crouch-walk's shortest step: shorter stretches squat and rise on the spot
 constexpr double kWalkSpeed = 0.65 * 110.0 / 60.0;   // m/s, the default walk (for the adult's 1.75 m)
 constexpr double kCrouchSpeed = 0.40 * 90.0 / 60.0;  // m/s, the default crouch-walk
-constexpr double kCornerPush = 1e-6;
+constexpr double kCornerPush = 1e-3;     // m, corners of grown footprints lie this far outside them
+constexpr int kMaxFrames = 200000;      // the most frames a plan may have (about 400 MB)
 constexpr int kMaxSteps = 200;           // the most steps walk and crouch-walk take in one motion
-constexpr double kMaxExtent = 1e3;       // m, every place and size in a scene is within this     // m, corners of grown footprints lie this far outside them
+constexpr double kMaxExtent = 1e3;       // m, every place and size in a scene is within this
 
 std::string Point(const Vec2& p) { return "[" + FormatFixed(p.x(), 2) + ", " + FormatFixed(p.y(), 2) + "]"; }
 std::string Metres(double v) { return FormatFixed(v, 2) + " m"; }
@@ -170,7 +171,7 @@ std::vector<Vec2> Simplify(const std::vector<Vec2>& path) {
     if (!out.empty() && (p - out.back()).norm() < 1e-6) continue;
     if (out.size() >= 2) {
       const Vec2 d0 = (out.back() - out[out.size() - 2]).normalized(), d1 = (p - out.back()).normalized();
-      if (d0.dot(d1) > std::cos(DegreesToRadians(0.01))) out.pop_back();
+      if (d0.dot(d1) > std::cos(kTurnThreshold)) out.pop_back();
     }
     out.push_back(p);
   }
@@ -220,6 +221,7 @@ class Planner {
   const Settings& SettingsOf(const std::string& motion);
   Status Validate();
   Expected<double> ChairEdge(const SceneChair& chair, const std::string& motion);
+  std::vector<ParamSetting> ChairSettings(const SceneChair& chair, const std::string& motion);
   std::vector<Rect> BlockingRects(bool crouchable_block, double grow, const std::vector<double>& extra);
   Status CheckFree(const Vec2& p, const std::vector<Rect>& rects, const std::string& what);
   Expected<std::vector<Vec2>> Route(const std::vector<Vec2>& points, const std::vector<Rect>& rects, double max_length = kInf);
@@ -246,10 +248,15 @@ class Planner {
   void CheckParts(const Clip& clip, std::size_t keep);
   Status AddMotion(SequenceBuilder* builder, const std::string& motion, std::vector<ParamSetting> settings,
                    const std::string& why);
-  double StandingNeed() const { return skeleton_.stature + scene_.margin; }
+  // the top of a standing or walking body (a walking head rises a hair above the stature) plus the
+  // margin: overhead obstacles below it must be crouched under
+  double StandingNeed() const { return standing_top_ + scene_.margin; }
+  // an obstacle's underside as the plan takes it (lowered after a motion came too close to it)
+  double Underside(const Obstacle& o) const { return o.underside() - lower_[std::size_t(&o - scene_.obstacles.data())]; }
   bool LowOverhead(const Obstacle& o) const {
-    return o.kind == ObstacleKind::kOverhead && o.underside() < StandingNeed() && o.box.center.y() + 0.5 * o.box.size.y() > 0.0;
+    return o.kind == ObstacleKind::kOverhead && Underside(o) < StandingNeed() && o.box.center.y() + 0.5 * o.box.size.y() > 0.0;
   }
+  double standing_top_ = 0.0;
 
 
   // IMHAP_DEBUG_PLAN: the time each stage took, on stderr
@@ -277,6 +284,7 @@ class Planner {
   CollisionReport collisions_;                     // of those parts
   std::vector<CollisionObject> obstacle_objects_;  // the scene's obstacles as collision objects
   Scene chairs_only_;                              // the scene without its obstacles
+  bool objects_ready_ = false;
   std::vector<PlanStretch> stretches_;
   std::vector<std::string> notes_;         // this attempt's
   std::vector<std::string> replan_notes_;  // why each earlier attempt was planned again
@@ -337,10 +345,36 @@ Status Planner::Validate() {
   return {};
 }
 
+// Every chair-state parameter of stand-up or sit-down (MotionInfo::carried): the scene's setting for
+// `motion`, else the default, and the chair's height. Given explicitly, so that a sit-down does not
+// take the stand-up's values the sequence would carry over, and ChairEdge solves the same chair.
+std::vector<ParamSetting> Planner::ChairSettings(const SceneChair& chair, const std::string& motion) {
+  std::vector<ParamSetting> settings;
+  const MotionInfo* info = FindMotion(motion);
+  for (std::string_view name : info->carried) {
+    const std::string key(name);
+    if (key == "chair_height") {
+      settings.push_back({key, FormatExact(chair.seat_height)});
+      continue;
+    }
+    for (const ParamSpec& spec : info->params) {
+      if (spec.name != name) continue;
+      const Settings& given = SettingsOf(motion);
+      auto it = std::find_if(given.values.rbegin(), given.values.rend(), [&](const ParamSetting& s) { return s.name == key; });
+      settings.push_back({key, it != given.values.rend() ? it->value
+                                                         : (spec.kind == ParamKind::kNumber || spec.kind == ParamKind::kInteger
+                                                                ? FormatExact(spec.default_value)
+                                                                : FormatParamValue(spec, spec.default_value))});
+    }
+  }
+  return settings;
+}
+
 // the seat's front edge in the stand-up's own frame (z, negative: behind the feet)
 Expected<double> Planner::ChairEdge(const SceneChair& chair, const std::string& motion) {
   std::vector<ParamSetting> settings = SettingsOf(motion).values;
-  settings.push_back({"chair_height", FormatExact(chair.seat_height)});
+  const std::vector<ParamSetting> state = ChairSettings(chair, motion);
+  settings.insert(settings.end(), state.begin(), state.end());
   auto clip = GenerateMotion("stand-up", skeleton_, settings, GenerateOptions{scene_.fps});
   if (!clip) {
     // (sit-down is stand-up reversed: it has the same limits)
@@ -439,7 +473,8 @@ const CrouchSample& Planner::Sample(double hip_height) {
   auto it = samples_.find(key);
   if (it != samples_.end()) return it->second;
   std::vector<ParamSetting> settings = SettingsOf("crouch-walk").values;
-  settings.push_back({"hip_height", FormatExact(hip_height)});
+  const std::vector<ParamSetting> posture = CrouchPosture(hip_height);
+  settings.insert(settings.end(), posture.begin(), posture.end());
   settings.push_back({"steps", "1"});
   if (!SettingsOf("crouch-walk").Has("step_length")) {
     settings.push_back({"step_length", FormatExact(0.40 * Scale())});
@@ -471,7 +506,8 @@ double Planner::CrouchReach() {
   std::vector<ParamSetting> settings = SettingsOf("crouch-walk").values;
   settings.push_back({"steps", "1"});
   settings.push_back({"step_length", FormatExact(0.40 * Scale())});
-  settings.push_back({"hip_height", FormatExact(0.6 * skeleton_.root_rest_position.y())});
+  const std::vector<ParamSetting> posture = CrouchPosture(0.6 * skeleton_.root_rest_position.y());
+  settings.insert(settings.end(), posture.begin(), posture.end());
   crouch_reach_ = radius_;
   if (auto clip = GenerateMotion("crouch-walk", skeleton_, settings, Trial())) {
     std::array<Capsule, kMaxCapsules> buffer;
@@ -571,11 +607,8 @@ double Planner::TransitionReach(double hip_height, double clearance) {
   const auto key = std::make_pair(int(std::lround(hip_height * 1000)), int(std::lround(clearance * 1000)));
   if (auto it = reaches_.find(key); it != reaches_.end()) return it->second;
   std::vector<ParamSetting> settings = SettingsOf("squat").values;
-  settings.push_back({"hip_height", FormatExact(hip_height)});
-  const Settings& crouch = SettingsOf("crouch-walk");
-  for (const char* name : {"ankle_dorsiflexion", "arm_flexion"}) {
-    if (auto v = crouch.Number(name)) settings.push_back({name, FormatExact(*v)});
-  }
+  const std::vector<ParamSetting> posture = CrouchPosture(hip_height);
+  settings.insert(settings.end(), posture.begin(), posture.end());
   double reach = radius_;
   if (auto clip = GenerateMotion("squat", skeleton_, settings, Trial())) {
     std::array<Capsule, kMaxCapsules> buffer;
@@ -637,7 +670,10 @@ Status Planner::AddMotion(SequenceBuilder* builder, const std::string& motion, s
   std::vector<ParamSetting> all = SettingsOf(motion).values;
   all.insert(all.end(), settings.begin(), settings.end());
   const auto started = std::chrono::steady_clock::now();
-  auto part = builder->Add({motion, all, "plan: " + motion + " " + std::to_string(planned_.size() + 1)});
+  const int clip_frame = planned_.empty() ? 0 : planned_.back().last_frame;
+  auto part = builder->Add({motion, all,
+                            scene_.source + ": the " + motion + " at " + Point(Vec2(start.x(), start.z())) + " (clip frame " +
+                                std::to_string(clip_frame) + " on)"});
   if (debug_) {
     std::fprintf(stderr, "  %-12s %s %6.0f us\n", motion.c_str(), part ? "ok  " : "fail",
                  std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - started).count());
@@ -662,10 +698,11 @@ Status Planner::AddMotion(SequenceBuilder* builder, const std::string& motion, s
 // last `keep` (whether a chair is exempt depends on the motions up to two after it). Each part's
 // first frame is the one before's last, checked with it.
 void Planner::CheckParts(const Clip& clip, std::size_t keep) {
-  if (obstacle_objects_.empty() && !scene_.obstacles.empty()) {
+  if (!objects_ready_) {
     for (const Obstacle& o : scene_.obstacles) obstacle_objects_.push_back({o.name, o.box, {}});
     chairs_only_ = scene_;
     chairs_only_.obstacles.clear();
+    objects_ready_ = true;
   }
   while (checked_ + keep < planned_.size()) {
     std::vector<CollisionObject> objects = obstacle_objects_;
@@ -715,7 +752,8 @@ Status Planner::AddWalk(SequenceBuilder* builder, double length, const std::stri
     return {};
   }
   const Settings& walk = SettingsOf("walk");
-  const double preferred = walk.Number("step_length").value_or(0.65 * Scale());
+  const double preferred =
+      std::clamp(walk.Number("step_length").value_or(0.65 * Scale()), kMinWalkStep, kMaxWalkStep * Scale());
   // a walk has at most kMaxSteps steps: a longer stretch is walked in parts of kMaxSteps / 2
   if (length > kMaxSteps * preferred) {
     const double part = 0.5 * kMaxSteps * preferred;
@@ -777,7 +815,8 @@ Status Planner::AddCrouchWalk(SequenceBuilder* builder, double length, const Cro
     return {};
   }
   const std::string why = CrouchWhy(crouch);
-  const double preferred = SettingsOf("crouch-walk").Number("step_length").value_or(0.40 * Scale());
+  const double preferred = std::clamp(SettingsOf("crouch-walk").Number("step_length").value_or(0.40 * Scale()),
+                                      kMinCrouchStep, kMaxCrouchStep * Scale());
   if (length > kMaxSteps * preferred) {
     const double part = 0.5 * kMaxSteps * preferred;
     if (Status s = AddCrouchWalk(builder, part, crouch); !s) return s;
@@ -845,6 +884,19 @@ Expected<Plan> Planner::Run() {
   radius_ = half_width_ + scene_.margin;
   extra_.assign(scene_.obstacles.size() + scene_.chairs.size(), 0.0);
   lower_.assign(scene_.obstacles.size(), 0.0);
+  standing_top_ = skeleton_.stature;
+  if (std::any_of(scene_.obstacles.begin(), scene_.obstacles.end(), [](const Obstacle& o) { return o.kind == ObstacleKind::kOverhead; })) {
+    std::vector<ParamSetting> settings = SettingsOf("walk").values;
+    settings.push_back({"steps", "2"});
+    if (auto walk = GenerateMotion("walk", skeleton_, settings, GenerateOptions{30.0, false})) {
+      std::array<Capsule, kMaxCapsules> buffer;
+      const std::span<Capsule> caps(buffer.data(), std::size_t(capsules_.size()));
+      for (const ClipFrame& f : walk->frames) {
+        PoseCapsules(capsules_, f.model, caps);
+        standing_top_ = std::max(standing_top_, CapsulesTop(caps) + 0.002);  // (a hair for the frames between)
+      }
+    }
+  }
   Stamp("setup");
   // which low overhead obstacles a crouch gets under at all
   too_low_.assign(scene_.obstacles.size(), std::string());
@@ -881,8 +933,17 @@ Expected<Plan> Planner::Run() {
     last = scene_.goal.position;
   }
 
+  // after a replan, a failure is the earlier collision's: the replan could not keep clear of it
+  std::string collision;
+  const std::vector<double> no_growth(extra_.size(), 0.0);
   for (int attempt = 0;; ++attempt) {
+    auto fail = [&](const Error& e) -> Error {
+      if (collision.empty()) return e;
+      return MakeError(ErrorCode::kInfeasible, collision + "; planning again to keep further from it failed: " + e.message);
+    };
     const std::vector<Rect> rects = BlockingRects(false, radius_, extra_);
+    // (the places themselves are checked against the footprints as the scene has them)
+    const std::vector<Rect> free_rects = BlockingRects(false, radius_, no_growth);
     // a chair is left (and approached) straight out of its front, far enough to be clear of it
     auto way_out = [&](const SceneChair& chair, const Vec2& feet, const std::string& what) -> Expected<Vec2> {
       const int source = int(scene_.obstacles.size() + (&chair - scene_.chairs.data()));
@@ -899,24 +960,26 @@ Expected<Plan> Planner::Run() {
     std::vector<Vec2> points;
     if (start_chair != nullptr) {
       auto out = way_out(*start_chair, first, "start: standing up from");
-      if (!out) return out.error();
+      if (!out) return fail(out.error());
       exit_point = *out;
       points.push_back(exit_point);
     } else {
-      if (Status free = CheckFree(first, rects, "start"); !free) return free.error();
+      if (Status free = CheckFree(first, free_rects, "start"); !free) return free.error();
       points.push_back(first);
     }
     for (std::size_t i = 0; i < scene_.waypoints.size(); ++i) {
-      if (Status free = CheckFree(scene_.waypoints[i], rects, "waypoints[" + std::to_string(i) + "]"); !free) return free.error();
+      if (Status free = CheckFree(scene_.waypoints[i], free_rects, "waypoints[" + std::to_string(i) + "]"); !free) {
+        return free.error();
+      }
       points.push_back(scene_.waypoints[i]);
     }
     if (goal_chair != nullptr) {
       auto out = way_out(*goal_chair, last, "goal: sitting down on");
-      if (!out) return out.error();
+      if (!out) return fail(out.error());
       approach_point = *out;
       points.push_back(approach_point);
     } else {
-      if (Status free = CheckFree(last, rects, "goal"); !free) return free.error();
+      if (Status free = CheckFree(last, free_rects, "goal"); !free) return free.error();
       points.push_back(last);
     }
     // standing at the start and the goal needs the standing clearance
@@ -934,7 +997,7 @@ Expected<Plan> Planner::Run() {
     // under the overhead obstacles, or around them: the quicker
     Stamp("crouch heights, points");
     auto under = Route(points, rects);
-    if (!under) return under.error();
+    if (!under) return fail(under.error());
     std::vector<Vec2> route = *under;
     const bool any_low = std::any_of(scene_.obstacles.begin(), scene_.obstacles.end(), [&](const Obstacle& o) {
       return LowOverhead(o) && too_low_[&o - scene_.obstacles.data()].empty();
@@ -977,7 +1040,7 @@ Expected<Plan> Planner::Run() {
 
     Stamp("routes");
     auto plan = Generate(path, start_chair, goal_chair, first, first_heading);
-    if (!plan) return plan.error();
+    if (!plan) return fail(plan.error());
     plan->route_choice = choice;
     plan->goal = last;
     if (plan->collisions.frames_below_margin == 0) return plan;
@@ -996,14 +1059,15 @@ Expected<Plan> Planner::Run() {
     for (const PlannedMotion& m : plan->motions) {
       if (hit.frame >= m.first_frame && hit.frame <= m.last_frame) motion = m.motion;
     }
-    if (attempt >= kReplans || source < 0) {
-      return MakeError(ErrorCode::kInfeasible,
-                       scene_.source + ": the motion comes " +
-                           (hit.min_distance < 0 ? Metres(-hit.min_distance) + " into " : "within " + Metres(hit.min_distance) + " of ") +
-                           (source >= 0 ? SourceName(scene_, source) : "'" + hit.object + "'") + " at frame " +
-                           std::to_string(hit.frame) + " (" + motion + ", " + hit.segment + "); the margin is " +
-                           Metres(scene_.margin));
+    collision = scene_.source + ": the motion comes " +
+                (hit.min_distance < 0 ? Metres(-hit.min_distance) + " into " : "within " + Metres(hit.min_distance) + " of ") +
+                (source >= 0 ? SourceName(scene_, source) : "'" + hit.object + "'") + " at frame " + std::to_string(hit.frame) +
+                " (" + motion + ", " + hit.segment + "); the margin is " + Metres(scene_.margin);
+    // standing up from a chair or sitting down on one happens where the chair is: no other route helps
+    if (motion == "stand-up" || motion == "sit-down") {
+      return MakeError(ErrorCode::kInfeasible, collision + "; the " + motion + " is where the chair is: move the chair or the obstacle");
     }
+    if (attempt >= kReplans || source < 0) return MakeError(ErrorCode::kInfeasible, collision);
     double shortfall = scene_.margin - hit.min_distance + 0.02;
     const bool crouched = motion == "crouch-walk" || motion == "crouch-turn" || motion == "squat" || motion == "rise";
     const bool overhead = source < int(scene_.obstacles.size()) && scene_.obstacles[source].kind == ObstacleKind::kOverhead;
@@ -1012,7 +1076,8 @@ Expected<Plan> Planner::Run() {
       shortfall = std::max(shortfall, CrouchReach() - radius_ - extra_[source]);
     }
     extra_[source] += shortfall;
-    if (crouched && overhead && motion != "squat" && motion != "rise") lower_[source] += shortfall;
+    // an overhead obstacle met standing, or with the top of a crouch, is taken as that much lower
+    if (overhead && motion != "squat" && motion != "rise") lower_[source] += shortfall;
     replan_notes_.push_back("attempt " + std::to_string(attempt + 1) + ": the " + motion + " at frame " + std::to_string(hit.frame) +
                      (hit.min_distance < 0.0 ? " came " + Metres(-hit.min_distance) + " into '" : " came within " + Metres(hit.min_distance) + " of '") +
                      hit.object + "' (" + hit.segment +
@@ -1067,7 +1132,7 @@ Expected<Plan> Planner::Generate(const std::vector<Vec2>& path, const SceneChair
     if (!LowOverhead(o)) continue;
     const std::vector<std::pair<double, double>> must = inside(Rect::FromBox(o.box, radius_ + extra_[k], int(k)));
     if (must.empty()) continue;
-    auto h = HipHeightFor(o.underside() - lower_[k], SourceName(scene_, int(k)));
+    auto h = HipHeightFor(Underside(o), SourceName(scene_, int(k)));
     if (!h) return MakeError(h.error().code, scene_.source + ": " + h.error().message);
     const double reach = TransitionReach(*h, o.underside());
     const std::vector<std::pair<double, double>> zone = inside(Rect::FromBox(o.box, reach + extra_[k], int(k)));
@@ -1141,11 +1206,19 @@ Expected<Plan> Planner::Generate(const std::vector<Vec2>& path, const SceneChair
   }
   const std::vector<Crouch>& run_crouch = runs;
 
+  // (a plan of more than kMaxFrames frames is refused before it is made: hundreds of megabytes)
+  const double estimate = EstimateTime(path) * scene_.fps;
+  if (estimate > kMaxFrames) {
+    return MakeError(ErrorCode::kOutOfRange, scene_.source + ": the route is " + Metres(at.back()) + " long, about " +
+                                                 FormatNumber(std::round(estimate)) + " frames at " + FormatNumber(scene_.fps) +
+                                                 " fps: more than the " + std::to_string(kMaxFrames) +
+                                                 " frames a plan may have (lower the fps or shorten the route)");
+  }
   SequenceBuilder builder(skeleton_, Trial(), GroundToWorld(first), first_heading, false);
-  builder.ReserveFrames(std::size_t(EstimateTime(path) * scene_.fps * 1.5) + 600);
+  builder.ReserveFrames(std::size_t(std::min(1.5 * estimate + 600.0, double(kMaxFrames))));
   auto here = [&] { return Vec2(builder.position().x(), builder.position().z()); };
   if (start_chair != nullptr) {
-    if (Status s = AddMotion(&builder, "stand-up", {{"chair_height", FormatExact(start_chair->seat_height)}},
+    if (Status s = AddMotion(&builder, "stand-up", ChairSettings(*start_chair, "stand-up"),
                              "the start: seated on chair '" + start_chair->name + "'");
         !s) {
       return MakeError(s.error().code, start_chair->where + ": " + s.error().message);
@@ -1232,7 +1305,7 @@ Expected<Plan> Planner::Generate(const std::vector<Vec2>& path, const SceneChair
     if (Status s = AddTurn(&builder, goal_chair->facing, "the goal: turning the back to chair '" + goal_chair->name + "'"); !s) {
       return s.error();
     }
-    if (Status s = AddMotion(&builder, "sit-down", {{"chair_height", FormatExact(goal_chair->seat_height)}},
+    if (Status s = AddMotion(&builder, "sit-down", ChairSettings(*goal_chair, "sit-down"),
                              "the goal: sitting down on chair '" + goal_chair->name + "'");
         !s) {
       return MakeError(s.error().code, goal_chair->where + ": " + s.error().message);

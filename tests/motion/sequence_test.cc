@@ -248,5 +248,42 @@ TEST(Sequence, InsertsTheMissingTransitionsWhenAsked) {
   test::ExpectValidClip(*clip, "inserted");
 }
 
+TEST(SequenceBuilder, JoinedModeGivesTheSameClipAsJoiningTheParts) {
+  const Skeleton skeleton = test::PresetSkeleton("adult-female");
+  const std::vector<SequenceStep> steps = {{"stand-up", {}, "a"},     {"turn", {{"angle", "-70"}}, "b"},
+                                           {"walk", {{"steps", "3"}}, "c"}, {"squat", {{"hip_height", "0.5"}}, "d"},
+                                           {"crouch-walk", {{"steps", "2"}}, "e"}, {"crouch-turn", {{"angle", "40"}}, "f"},
+                                           {"rise", {}, "g"},          {"walk", {{"steps", "1"}}, "h"}};
+  const Vec3 start(1.5, 0.0, -2.0);
+  SequenceBuilder kept(skeleton, {60}, start, 0.7), joined(skeleton, {60}, start, 0.7, false);
+  for (const SequenceStep& step : steps) {
+    ASSERT_TRUE(kept.Add(step).has_value()) << step.where;
+    ASSERT_TRUE(joined.Add(step).has_value()) << step.where;
+    IMHAP_EXPECT_VEC_NEAR(joined.position(), kept.position(), 1e-12);
+    EXPECT_NEAR(joined.heading(), kept.heading(), 1e-12);
+  }
+  auto a = kept.Join();
+  auto b = joined.Join();
+  ASSERT_TRUE(a.has_value() && b.has_value());
+  ASSERT_EQ(a->frames.size(), b->frames.size());
+  double worst = 0.0;
+  for (std::size_t f = 0; f < a->frames.size(); ++f) {
+    for (int j = 0; j < kJointCount; ++j) {
+      worst = std::max(worst, (a->frames[f].model.joint_positions[j] - b->frames[f].model.joint_positions[j]).norm());
+      worst = std::max(worst, a->frames[f].model.joint_orientations[j].angularDistance(b->frames[f].model.joint_orientations[j]));
+    }
+    EXPECT_EQ(a->frames[f].contacts, b->frames[f].contacts);
+    EXPECT_EQ(a->frames[f].motion, b->frames[f].motion);
+  }
+  EXPECT_LT(worst, 1e-12);
+  ASSERT_EQ(a->motions.size(), b->motions.size());
+  for (std::size_t m = 0; m < a->motions.size(); ++m) {
+    EXPECT_EQ(a->motions[m].first_frame, b->motions[m].first_frame);
+    IMHAP_EXPECT_VEC_NEAR(a->motions[m].end_position, b->motions[m].end_position, 1e-12);
+  }
+  ASSERT_EQ(a->chairs.size(), b->chairs.size());
+  IMHAP_EXPECT_VEC_NEAR(a->chairs[0].seat_front, b->chairs[0].seat_front, 1e-12);
+}
+
 }  // namespace
 }  // namespace imhap

@@ -53,8 +53,6 @@ void ExpectSound(const Scene& scene, const Skeleton& skeleton, const Plan& plan)
   } else {
     const Vec3 feet = 0.5 * (last.model.joint_positions[Index(Joint::kLTalocrural)] +
                              last.model.joint_positions[Index(Joint::kRTalocrural)]);
-    const Vec3 rest_feet = 0.5 * (skeleton.offsets[Index(Joint::kLTalocrural)] + skeleton.offsets[Index(Joint::kRTalocrural)]);
-    (void)rest_feet;
     // the feet end together, around the goal (the ankles are a few cm in front of the ground point)
     EXPECT_LT((Vec2(feet.x(), feet.z()) - scene.goal.position).norm(), 0.15);
     EXPECT_LT((plan.motions.back().end_position - scene.goal.position).norm(), 1e-3);
@@ -64,9 +62,12 @@ void ExpectSound(const Scene& scene, const Skeleton& skeleton, const Plan& plan)
   EXPECT_GE(report.min_distance, scene.margin - 1e-6)
       << report.segment << " to " << report.object << " at frame " << report.frame;
   EXPECT_EQ(report.frames_below_margin, 0);
-  if (std::isfinite(report.min_distance)) {
-    EXPECT_NEAR(report.min_distance, plan.collisions.min_distance, 1e-12);
-  }
+  // the planner's own report, made part by part, is the check of the whole clip
+  EXPECT_EQ(report.min_distance, plan.collisions.min_distance);
+  EXPECT_EQ(report.frame, plan.collisions.frame);
+  EXPECT_EQ(report.segment, plan.collisions.segment);
+  EXPECT_EQ(report.object, plan.collisions.object);
+  EXPECT_EQ(report.frames_below_margin, plan.collisions.frames_below_margin);
   // feet planted, nothing under the floor, joints in range, positions consistent
   const QualityReport quality = CheckClip(clip);
   EXPECT_TRUE(quality.passed()) << (quality.failures.empty() ? "" : quality.failures.front());
@@ -95,25 +96,28 @@ void ExpectSound(const Scene& scene, const Skeleton& skeleton, const Plan& plan)
     EXPECT_EQ(plan.motions[i].first_frame, plan.motions[i - 1].last_frame);
     EXPECT_LT((plan.motions[i].start_position - plan.motions[i - 1].end_position).norm(), 1e-9);
   }
-  // crouching only where it must: every crouched frame has its body (ground point) near an
-  // overhead obstacle lower than a standing body needs, and no standing frame has its body under one
+  // crouching only where it must: every crouched motion passes within a metre of the footprint of an
+  // overhead obstacle lower than a standing body needs (the squat's and the rise's reach, about
+  // 0.7 m with the arms forward, and the shortest walk left out, 0.3 m)
   const double standing_top = skeleton.stature + scene.margin;
   for (std::size_t i = 0; i < plan.motions.size(); ++i) {
     const PlannedMotion& m = plan.motions[i];
     if (!Crouched(m.motion)) continue;
-    bool near_low = false;
+    double nearest = 1e9;
     for (const Obstacle& o : scene.obstacles) {
-      if (o.kind != ObstacleKind::kOverhead || o.underside() >= standing_top) continue;
-      // the crouched piece, grown by how far the squat and the rise must stay away (the hands
-      // reach about 0.7 m forward) and the shortest walk the planner leaves out
+      if (o.kind != ObstacleKind::kOverhead || o.underside() >= standing_top + 0.01) continue;
+      // the distance from the motion's ground track to the footprint, in the box's own frame
       const Vec2 c(o.box.center.x(), o.box.center.z());
-      const Vec2 local_a = m.start_position - c, local_b = m.end_position - c;
-      const double reach = 0.5 * std::max(o.box.size.x(), o.box.size.z()) + plan.clearance_radius + 1.2;
-      for (double t = 0.0; t <= 1.0; t += 0.01) {
-        if ((local_a + t * (local_b - local_a)).norm() < reach) near_low = true;
+      const Vec2 ax(std::cos(o.box.yaw), -std::sin(o.box.yaw)), az(std::sin(o.box.yaw), std::cos(o.box.yaw));
+      for (double t = 0.0; t <= 1.0 + 1e-9; t += 0.02) {
+        const Vec2 p = m.start_position + t * (m.end_position - m.start_position) - c;
+        const double dx = std::max(0.0, std::abs(p.dot(ax)) - 0.5 * o.box.size.x());
+        const double dz = std::max(0.0, std::abs(p.dot(az)) - 0.5 * o.box.size.z());
+        nearest = std::min(nearest, std::hypot(dx, dz));
       }
     }
-    EXPECT_TRUE(near_low) << m.motion << " " << i << " from " << m.start_position.transpose() << " is nowhere near a low overhead obstacle";
+    EXPECT_LT(nearest, 1.0) << m.motion << " " << i << " from " << m.start_position.transpose()
+                            << " is nowhere near a low overhead obstacle";
   }
   for (const PlanStretch& s : plan.stretches) {
     if (s.crouched) {
@@ -297,7 +301,7 @@ TEST(Planner, GoesAroundALowTableWhenThatIsQuicker) {
 // seeded random rooms: 20 m x 6 m, walls, blocking boxes and overhead slabs at several heights
 TEST(Planner, SeededRandomRooms) {
   int crouched = 0, turns = 0;
-  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     RandomSceneOptions options;
     options.length = seed % 2 == 0 ? 12.0 : 20.0;
@@ -331,6 +335,30 @@ TEST(Planner, OtherBodies) {
     auto plan = PlanScene(scene, skeleton);
     ASSERT_TRUE(plan.has_value()) << plan.error().message;
     ExpectSound(scene, skeleton, *plan);
+  }
+}
+
+TEST(Planner, ChairsAloneAreObstaclesToo) {
+  // no obstacles, but a chair beside the way, passed closely, and one to sit on
+  const Scene scene = FromText(R"({"start": {"position": [0, 0], "heading": 0}, "goal": {"sit_on": "b"},
+    "chairs": [{"name": "a", "position": [0.6, 2.5], "facing": 90},
+               {"name": "b", "position": [0, 5], "facing": 180}]})");
+  auto plan = PlanScene(scene, AdultMale());
+  ASSERT_TRUE(plan.has_value()) << plan.error().message;
+  ExpectSound(scene, AdultMale(), *plan);
+  EXPECT_TRUE(std::isfinite(plan->collisions.min_distance));
+  EXPECT_GE(plan->collisions.min_distance, scene.margin);
+  // the start chair's settings do not leak into the goal chair's sit-down
+  const Scene carried = FromText(R"({"start": {"seated_on": "a"}, "goal": {"sit_on": "b"},
+    "chairs": [{"name": "a", "position": [0, 0], "facing": 0}, {"name": "b", "position": [0, 4], "facing": 180}],
+    "motions": {"stand-up": {"sitting_depth": 0.2}}})");
+  auto both = PlanScene(carried, AdultMale());
+  ASSERT_TRUE(both.has_value()) << both.error().message;
+  ExpectSound(carried, AdultMale(), *both);
+  for (const RecordedParameter& p : both->motions.back().parameters) {
+    if (p.name == "sitting_depth") {
+      EXPECT_EQ(p.value, 0.12);
+    }
   }
 }
 

@@ -540,5 +540,38 @@ TEST(SceneCollisionObjects, EachSeatedMotionExemptsTheChairItUses) {
   EXPECT_EQ(Named(objects, "second backrest").exempt_frames, Named(objects, "second").exempt_frames);
 }
 
+TEST(CheckClipCollisions, FrameRangesMergedAreTheWholeCheck) {
+  // a walk among boxes checked in pieces of frames, each bounded by the least distance so far, and
+  // merged, against one check of the whole clip
+  const Clip clip = Walk(6);
+  std::mt19937_64 rng = test::Rng(71);
+  std::vector<CollisionObject> objects;
+  for (int i = 0; i < 12; ++i) {
+    const Vec3 center(test::Uniform(rng, -1.0, 1.0), test::Uniform(rng, 0.1, 1.8), test::Uniform(rng, -0.5, 5.0));
+    objects.push_back({"box " + std::to_string(i), MakeBox(center, Vec3(0.3, 0.3, 0.3), test::Uniform(rng, -1.0, 1.0)), {}});
+  }
+  objects[3].exempt_frames = {{10, 60}};
+  const CapsuleModel model = MakeCapsuleModel(clip.skeleton);
+  for (double margin : {0.0, 0.05, 0.3}) {
+    const CollisionReport whole = CheckClipCollisions(clip, model, objects, margin);
+    CollisionReport merged;
+    const int last = int(clip.frames.size()) - 1;
+    for (int first = 0; first <= last; first += 37) {
+      MergeCollisionReport(&merged, CheckClipCollisions(clip, model, objects, margin, first, std::min(last, first + 36),
+                                                        merged.min_distance));
+    }
+    EXPECT_EQ(merged.min_distance, whole.min_distance) << margin;
+    EXPECT_EQ(merged.frame, whole.frame);
+    EXPECT_EQ(merged.segment, whole.segment);
+    EXPECT_EQ(merged.object, whole.object);
+    EXPECT_EQ(merged.frames_below_margin, whole.frames_below_margin);
+    EXPECT_EQ(merged.first_frame_below_margin, whole.first_frame_below_margin);
+  }
+  // a bound below every distance: nothing is placed, the frames below the margin still counted
+  const CollisionReport bounded = CheckClipCollisions(clip, model, objects, 0.3, 0, -1, -1.0);
+  EXPECT_EQ(bounded.frame, -1);
+  EXPECT_EQ(bounded.frames_below_margin, CheckClipCollisions(clip, model, objects, 0.3).frames_below_margin);
+}
+
 }  // namespace
 }  // namespace imhap
