@@ -745,9 +745,9 @@ Status Planner::AddTurn(SequenceBuilder* builder, double heading, const std::str
 }
 
 Status Planner::AddWalk(SequenceBuilder* builder, double length, const std::string& why) {
-  if (length < 1e-4) return {};
+  if (length < 1e-3) return {};  // (under a millimetre: rounding, not a walk)
   if (length < kMinWalkStep) {
-    notes_.push_back("a walk of " + Metres(length) + " at " + Point(Vec2(builder->position().x(), builder->position().z())) +
+    notes_.push_back("a walk of " + FormatFixed(length, 3) + " m" + " at " + Point(Vec2(builder->position().x(), builder->position().z())) +
                      " is shorter than the shortest step (" + Metres(kMinWalkStep) + ") and was left out");
     return {};
   }
@@ -808,9 +808,9 @@ std::vector<ParamSetting> Planner::CrouchPosture(double hip_height) {
 }
 
 Status Planner::AddCrouchWalk(SequenceBuilder* builder, double length, const Crouch& crouch) {
-  if (length < 1e-4) return {};
+  if (length < 1e-3) return {};  // (under a millimetre: rounding, not a walk)
   if (length < kShortestCrouch) {
-    notes_.push_back("a crouch-walk of " + Metres(length) + " at " + Point(Vec2(builder->position().x(), builder->position().z())) +
+    notes_.push_back("a crouch-walk of " + FormatFixed(length, 3) + " m" + " at " + Point(Vec2(builder->position().x(), builder->position().z())) +
                      " is shorter than crouch-walk's shortest step (" + Metres(kShortestCrouch) + ") and was left out");
     return {};
   }
@@ -1056,8 +1056,12 @@ Expected<Plan> Planner::Run() {
       }
     }
     std::string motion;
+    // (a frame two motions share is the first one's end)
     for (const PlannedMotion& m : plan->motions) {
-      if (hit.frame >= m.first_frame && hit.frame <= m.last_frame) motion = m.motion;
+      if (hit.frame >= m.first_frame && hit.frame <= m.last_frame) {
+        motion = m.motion;
+        break;
+      }
     }
     collision = scene_.source + ": the motion comes " +
                 (hit.min_distance < 0 ? Metres(-hit.min_distance) + " into " : "within " + Metres(hit.min_distance) + " of ") +
@@ -1245,7 +1249,7 @@ Expected<Plan> Planner::Generate(const std::vector<Vec2>& path, const SceneChair
       // (a segment too short to walk is left out, and so is the turn onto it)
       const bool walked_only = !piece.crouched && (k + 1 == pieces.size() || pieces[k + 1].segment != piece.segment);
       if (walked_only && toward.norm() >= 1e-4 && toward.norm() < kMinWalkStep) {
-        notes_.push_back("a walk of " + Metres(toward.norm()) + " from " + Point(here()) + " to " + Point(b) +
+        notes_.push_back("a walk of " + FormatFixed(toward.norm(), 3) + " m" + " from " + Point(here()) + " to " + Point(b) +
                          " is shorter than the shortest step (" + Metres(kMinWalkStep) + ") and was left out");
         continue;
       }
