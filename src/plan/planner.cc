@@ -911,24 +911,25 @@ Expected<Plan> Planner::Run() {
   double first_heading = scene_.start.heading;
   const SceneChair* start_chair = nullptr;
   const SceneChair* goal_chair = nullptr;
-  if (scene_.start.seated_on) {
-    start_chair = scene_.FindChair(*scene_.start.seated_on);
-    if (start_chair == nullptr) {
-      return MakeError(ErrorCode::kNotFound, scene_.source + ": start.seated_on: no chair named '" + *scene_.start.seated_on + "'");
-    }
-    auto edge = ChairEdge(*start_chair, "stand-up");
+  // a chair's place for standing up or sitting down: where the feet are, in front of its seat
+  auto chair_feet = [&](const std::string& name, const char* field, const char* motion,
+                        const SceneChair** chair) -> Expected<Vec2> {
+    *chair = scene_.FindChair(name);
+    if (*chair == nullptr) return MakeError(ErrorCode::kNotFound, scene_.source + ": " + field + ": no chair named '" + name + "'");
+    auto edge = ChairEdge(**chair, motion);
     if (!edge) return edge.error();
-    first = start_chair->front_edge() - *edge * HeadingDirection(start_chair->facing);
+    return Vec2((*chair)->front_edge() - *edge * HeadingDirection((*chair)->facing));
+  };
+  if (scene_.start.seated_on) {
+    auto feet = chair_feet(*scene_.start.seated_on, "start.seated_on", "stand-up", &start_chair);
+    if (!feet) return feet.error();
+    first = *feet;
     first_heading = start_chair->facing;
   }
   if (scene_.goal.sit_on) {
-    goal_chair = scene_.FindChair(*scene_.goal.sit_on);
-    if (goal_chair == nullptr) {
-      return MakeError(ErrorCode::kNotFound, scene_.source + ": goal.sit_on: no chair named '" + *scene_.goal.sit_on + "'");
-    }
-    auto edge = ChairEdge(*goal_chair, "sit-down");
-    if (!edge) return edge.error();
-    last = goal_chair->front_edge() - *edge * HeadingDirection(goal_chair->facing);
+    auto feet = chair_feet(*scene_.goal.sit_on, "goal.sit_on", "sit-down", &goal_chair);
+    if (!feet) return feet.error();
+    last = *feet;
   } else {
     last = scene_.goal.position;
   }
