@@ -32,6 +32,16 @@ constexpr int kMaxFrames = 200000;      // the most frames a plan may have (abou
 constexpr int kMaxSteps = 200;           // the most steps walk and crouch-walk take in one motion
 constexpr double kMaxExtent = 1e3;       // m, every place and size in a scene is within this
 
+// step counts to try for a stretch, nearest the preferred count n0 first: n0, n0 + 1, n0 - 1, ...
+std::vector<int> StepCountsNear(int n0) {
+  std::vector<int> counts;
+  for (int k = 0; k < 8; ++k) {
+    const int n = n0 + ((k % 2 == 1) ? (k + 1) / 2 : -(k / 2));
+    if (n >= 1) counts.push_back(n);
+  }
+  return counts;
+}
+
 std::string Point(const Vec2& p) { return "[" + FormatFixed(p.x(), 2) + ", " + FormatFixed(p.y(), 2) + "]"; }
 std::string Metres(double v) { return FormatFixed(v, 2) + " m"; }
 std::string Steps(int n) { return std::to_string(n) + (n == 1 ? " step" : " steps"); }
@@ -246,6 +256,26 @@ class Planner {
   std::string CrouchWhy(const Crouch& crouch) const;
   std::vector<ParamSetting> CrouchPosture(double hip_height);
   void CheckParts(const Clip& clip, std::size_t keep);
+  // calls f(capsules) with the body's capsules at each frame of `clip`
+  template <class F>
+  void ForEachPosedFrame(const Clip& clip, F&& f) const {
+    std::array<Capsule, kMaxCapsules> buffer;
+    const std::span<Capsule> caps(buffer.data(), std::size_t(capsules_.size()));
+    for (const ClipFrame& frame : clip.frames) {
+      PoseCapsules(capsules_, frame.model, caps);
+      f(std::span<const Capsule>(caps));
+    }
+  }
+  // the farthest the capsules reach horizontally from the ground origin, plus the margin, counting
+  // only those whose top is at least `from_height`
+  double HorizontalReach(std::span<const Capsule> caps, double from_height) const {
+    double reach = 0.0;
+    for (const Capsule& c : caps) {
+      if (std::max(c.a.y(), c.b.y()) + c.radius < from_height) continue;
+      for (const Vec3& p : {c.a, c.b}) reach = std::max(reach, Vec2(p.x(), p.z()).norm() + c.radius + scene_.margin);
+    }
+    return reach;
+  }
   Status AddMotion(SequenceBuilder* builder, const std::string& motion, std::vector<ParamSetting> settings,
                    const std::string& why);
   // the top of a standing or walking body (a walking head rises a hair above the stature) plus the
@@ -489,12 +519,7 @@ const CrouchSample& Planner::Sample(double hip_height) {
   CrouchSample s;
   if (clip) {
     s.ok = true;
-    std::array<Capsule, kMaxCapsules> buffer;
-    const std::span<Capsule> caps(buffer.data(), std::size_t(capsules_.size()));
-    for (const ClipFrame& f : clip->frames) {
-      PoseCapsules(capsules_, f.model, caps);
-      s.top = std::max(s.top, CapsulesTop(caps));
-    }
+    ForEachPosedFrame(*clip, [&](std::span<const Capsule> caps) { s.top = std::max(s.top, CapsulesTop(caps)); });
   }
   return samples_.emplace(key, s).first->second;
 }
@@ -510,13 +535,10 @@ double Planner::CrouchReach() {
   settings.insert(settings.end(), posture.begin(), posture.end());
   crouch_reach_ = radius_;
   if (auto clip = GenerateMotion("crouch-walk", skeleton_, settings, Trial())) {
-    std::array<Capsule, kMaxCapsules> buffer;
-    const std::span<Capsule> caps(buffer.data(), std::size_t(capsules_.size()));
-    const ClipFrame& f = clip->frames.front();
-    PoseCapsules(capsules_, f.model, caps);
-    for (const Capsule& c : caps) {
-      for (const Vec3& p : {c.a, c.b}) crouch_reach_ = std::max(crouch_reach_, Vec2(p.x(), p.z()).norm() + c.radius + scene_.margin);
-    }
+    clip->frames.resize(1);  // (the crouch itself: its first frame)
+    ForEachPosedFrame(*clip, [&](std::span<const Capsule> caps) {
+      crouch_reach_ = std::max(crouch_reach_, HorizontalReach(caps, -kInf));
+    });
   }
   return crouch_reach_;
 }
@@ -611,15 +633,9 @@ double Planner::TransitionReach(double hip_height, double clearance) {
   settings.insert(settings.end(), posture.begin(), posture.end());
   double reach = radius_;
   if (auto clip = GenerateMotion("squat", skeleton_, settings, Trial())) {
-    std::array<Capsule, kMaxCapsules> buffer;
-    const std::span<Capsule> caps(buffer.data(), std::size_t(capsules_.size()));
-    for (const ClipFrame& f : clip->frames) {
-      PoseCapsules(capsules_, f.model, caps);
-      for (const Capsule& c : caps) {
-        if (std::max(c.a.y(), c.b.y()) + c.radius < clearance - scene_.margin) continue;
-        for (const Vec3& p : {c.a, c.b}) reach = std::max(reach, Vec2(p.x(), p.z()).norm() + c.radius + scene_.margin);
-      }
-    }
+    ForEachPosedFrame(*clip, [&](std::span<const Capsule> caps) {
+      reach = std::max(reach, HorizontalReach(caps, clearance - scene_.margin));
+    });
   }
   reaches_[key] = reach;
   return reach;
@@ -764,9 +780,7 @@ Status Planner::AddWalk(SequenceBuilder* builder, double length, const std::stri
   const double leg = WalkLegLength(skeleton_);
   const int n0 = std::max(1, int(std::lround(length / preferred)));
   Error last;
-  for (int k = 0; k < 8; ++k) {
-    const int n = n0 + ((k % 2 == 1) ? (k + 1) / 2 : -(k / 2));
-    if (n < 1) continue;
+  for (int n : StepCountsNear(n0)) {
     const double s = length / n;
     if (s < kMinWalkStep || s > kMaxWalkStep * Scale()) continue;
     std::vector<ParamSetting> settings = {{"steps", std::to_string(n)}, {"step_length", FormatExact(s)}};
@@ -824,9 +838,7 @@ Status Planner::AddCrouchWalk(SequenceBuilder* builder, double length, const Cro
   }
   const int n0 = std::max(1, int(std::lround(length / preferred)));
   Error last;
-  for (int k = 0; k < 8; ++k) {
-    const int n = n0 + ((k % 2 == 1) ? (k + 1) / 2 : -(k / 2));
-    if (n < 1) continue;
+  for (int n : StepCountsNear(n0)) {
     const double s = length / n;
     if ((s < kMinCrouchStep && n > 1) || s > kMaxCrouchStep * Scale()) continue;
     std::vector<ParamSetting> settings = CrouchPosture(crouch.hip_height);
@@ -889,12 +901,8 @@ Expected<Plan> Planner::Run() {
     std::vector<ParamSetting> settings = SettingsOf("walk").values;
     settings.push_back({"steps", "2"});
     if (auto walk = GenerateMotion("walk", skeleton_, settings, GenerateOptions{30.0, false})) {
-      std::array<Capsule, kMaxCapsules> buffer;
-      const std::span<Capsule> caps(buffer.data(), std::size_t(capsules_.size()));
-      for (const ClipFrame& f : walk->frames) {
-        PoseCapsules(capsules_, f.model, caps);
-        standing_top_ = std::max(standing_top_, CapsulesTop(caps) + 0.002);  // (a hair for the frames between)
-      }
+      // (a hair above the sampled frames, for the frames between)
+      ForEachPosedFrame(*walk, [&](std::span<const Capsule> caps) { standing_top_ = std::max(standing_top_, CapsulesTop(caps) + 0.002); });
     }
   }
   Stamp("setup");
@@ -907,7 +915,7 @@ Expected<Plan> Planner::Run() {
   }
 
   // where the character first and last stands, and the points the route must pass
-  Vec2 first = scene_.start.position, exit_point, approach_point, last;
+  Vec2 first = scene_.start.position, last;
   double first_heading = scene_.start.heading;
   const SceneChair* start_chair = nullptr;
   const SceneChair* goal_chair = nullptr;
@@ -958,31 +966,29 @@ Expected<Plan> Planner::Run() {
       }
       return out;
     };
+    // an end of the route: in front of its chair, or the place itself, which must be free
+    auto end_point = [&](const SceneChair* chair, const Vec2& feet, const char* what, const char* chair_what) -> Expected<Vec2> {
+      if (chair != nullptr) {
+        auto out = way_out(*chair, feet, chair_what);
+        if (!out) return fail(out.error());
+        return *out;
+      }
+      if (Status free = CheckFree(feet, free_rects, what); !free) return free.error();
+      return feet;
+    };
     std::vector<Vec2> points;
-    if (start_chair != nullptr) {
-      auto out = way_out(*start_chair, first, "start: standing up from");
-      if (!out) return fail(out.error());
-      exit_point = *out;
-      points.push_back(exit_point);
-    } else {
-      if (Status free = CheckFree(first, free_rects, "start"); !free) return free.error();
-      points.push_back(first);
-    }
+    auto start_point = end_point(start_chair, first, "start", "start: standing up from");
+    if (!start_point) return start_point.error();
+    points.push_back(*start_point);
     for (std::size_t i = 0; i < scene_.waypoints.size(); ++i) {
       if (Status free = CheckFree(scene_.waypoints[i], free_rects, "waypoints[" + std::to_string(i) + "]"); !free) {
         return free.error();
       }
       points.push_back(scene_.waypoints[i]);
     }
-    if (goal_chair != nullptr) {
-      auto out = way_out(*goal_chair, last, "goal: sitting down on");
-      if (!out) return fail(out.error());
-      approach_point = *out;
-      points.push_back(approach_point);
-    } else {
-      if (Status free = CheckFree(last, free_rects, "goal"); !free) return free.error();
-      points.push_back(last);
-    }
+    auto goal_point = end_point(goal_chair, last, "goal", "goal: sitting down on");
+    if (!goal_point) return goal_point.error();
+    points.push_back(*goal_point);
     // standing at the start and the goal needs the standing clearance
     for (const auto& [p, what] : {std::pair{first, std::string("start")}, std::pair{last, std::string("goal")}}) {
       for (std::size_t i = 0; i < scene_.obstacles.size(); ++i) {
