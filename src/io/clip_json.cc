@@ -148,16 +148,7 @@ std::string ClipToJson(const Clip& clip) {
     jm["first_frame"] = m.first_frame;
     jm["last_frame"] = m.last_frame;
     jm["quasi_static"] = m.quasi_static;
-    Json params;
-    for (const RecordedParameter& p : m.parameters) {
-      params[p.name] = p.choice.empty() ? Json(Round9(p.value)) : Json(p.choice);
-    }
-    jm["parameters"] = params;
-    Json units;
-    for (const RecordedParameter& p : m.parameters) {
-      if (!p.unit.empty()) units[p.name] = p.unit;
-    }
-    jm["parameter_units"] = units;
+    detail::WriteParameters(&jm, m.parameters, Json());
     jm["phases"] = m.phases;
     Json targets = Json::array();
     for (const ComTarget& t : m.com_targets) {

@@ -5,10 +5,12 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "imhap/core/body.h"
+#include "imhap/core/clip.h"
 #include "imhap/core/expected.h"
 #include "imhap/core/types.h"
 #include "imhap/io/atomic_file.h"
@@ -93,6 +95,18 @@ inline Status ParseBodyField(const Json& j, const std::string& source, const std
 inline double Round9(double v) {
   const double r = std::round(v * 1e9) / 1e9;
   return r == 0.0 ? 0.0 : r;  // no "-0"
+}
+
+// a motion's "parameters" (values, choices by name) and "parameter_units" in `motion`; both start
+// as `empty` (the clip format writes null for none, the plan file {})
+inline void WriteParameters(Json* motion, const std::vector<RecordedParameter>& parameters, const Json& empty) {
+  Json values = empty, units = empty;
+  for (const RecordedParameter& p : parameters) {
+    values[p.name] = p.choice.empty() ? Json(Round9(p.value)) : Json(p.choice);
+    if (!p.unit.empty()) units[p.name] = p.unit;
+  }
+  (*motion)["parameters"] = values;
+  (*motion)["parameter_units"] = units;
 }
 
 inline Json Vec3Json(const Vec3& v) { return Json::array({Round9(v.x()), Round9(v.y()), Round9(v.z())}); }

@@ -67,16 +67,7 @@ std::string PlanToJson(const Plan& plan, const std::string& scene_source) {
     jm["end_position"] = GroundJson(m.end_position);
     jm["start_heading_deg"] = Degrees(m.start_heading);
     jm["end_heading_deg"] = Degrees(m.end_heading);
-    Json params = Json::object();
-    for (const RecordedParameter& p : m.parameters) {
-      params[p.name] = p.choice.empty() ? Json(Round9(p.value)) : Json(p.choice);
-    }
-    jm["parameters"] = params;
-    Json units = Json::object();
-    for (const RecordedParameter& p : m.parameters) {
-      if (!p.unit.empty()) units[p.name] = p.unit;
-    }
-    jm["parameter_units"] = units;
+    detail::WriteParameters(&jm, m.parameters, Json::object());
     jm["reason"] = m.reason;
     motions.push_back(jm);
   }
