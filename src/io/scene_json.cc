@@ -251,68 +251,66 @@ Expected<std::string> GetChairReference(const Json& j, const Scene& scene, const
   return *name;
 }
 
-Status ParseStart(const Json& j, Scene* scene, const std::string& source) {
-  const std::string forms = "{\"seated_on\": \"<chair>\"} or {\"position\": [x, z], \"heading\": degrees}";
-  const Json* start = Member(j, "start");
-  if (start == nullptr) return FieldError(source, "start", "missing: expected " + forms);
-  if (!start->is_object()) return FieldError(source, "start", "expected " + forms + ", " + Found(*start));
-  if (Status s = CheckKeys(*start, kStartKeys, source, "start"); !s) return s;
-  const Json* seated_on = Member(*start, "seated_on");
-  const Json* position = Member(*start, "position");
-  const Json* heading = Member(*start, "heading");
-  if (seated_on && position) return FieldError(source, "start", "give either \"seated_on\" or \"position\", not both");
-  if (!seated_on && !position) return FieldError(source, "start", "expected \"seated_on\" or \"position\": " + forms);
-  if (seated_on) {
-    if (heading) {
-      return FieldError(source, "start.heading",
-                        "only with \"position\" (seated, the character faces the way its chair faces)");
-    }
-    auto name = GetChairReference(*seated_on, *scene, source, "start.seated_on");
+// The start or the goal: a chair (`chair_key`) or a position with an optional heading. `forms` and
+// `seated` are the texts of their messages.
+struct EndForm {
+  const char* field;      // "start"
+  const char* chair_key;  // "seated_on"
+  std::string forms;
+  const char* seated;     // why a heading is refused with a chair
+};
+
+Status ParseEnd(const Json& j, const EndForm& form, std::span<const std::string_view> keys, const Scene& scene,
+                const std::string& source, std::optional<std::string>* chair, Vec2* position_out,
+                std::optional<double>* heading_out) {
+  const std::string field = form.field, chair_key = form.chair_key;
+  const Json* end = Member(j, form.field);
+  if (end == nullptr) return FieldError(source, field, "missing: expected " + form.forms);
+  if (!end->is_object()) return FieldError(source, field, "expected " + form.forms + ", " + Found(*end));
+  if (Status s = CheckKeys(*end, keys, source, field); !s) return s;
+  const Json* seated = Member(*end, form.chair_key);
+  const Json* position = Member(*end, "position");
+  const Json* heading = Member(*end, "heading");
+  if (seated && position) {
+    return FieldError(source, field, "give either \"" + chair_key + "\" or \"position\", not both");
+  }
+  if (!seated && !position) {
+    return FieldError(source, field, "expected \"" + chair_key + "\" or \"position\": " + form.forms);
+  }
+  if (seated) {
+    if (heading) return FieldError(source, field + ".heading", std::string("only with \"position\" (") + form.seated + ")");
+    auto name = GetChairReference(*seated, scene, source, field + "." + chair_key);
     if (!name) return name.error();
-    scene->start.seated_on = *name;
+    *chair = *name;
     return Status::Ok();
   }
-  auto p = GetPosition(*position, source, "start.position");
+  auto p = GetPosition(*position, source, field + ".position");
   if (!p) return p.error();
-  scene->start.position = *p;
+  *position_out = *p;
   if (heading) {
-    auto v = GetAngle(*heading, source, "start.heading");
+    auto v = GetAngle(*heading, source, field + ".heading");
     if (!v) return v.error();
-    scene->start.heading = *v;
+    *heading_out = *v;
   }
   return Status::Ok();
 }
 
-Status ParseGoal(const Json& j, Scene* scene, const std::string& source) {
-  const std::string forms = "{\"sit_on\": \"<chair>\"} or {\"position\": [x, z]} with an optional \"heading\": degrees";
-  const Json* goal = Member(j, "goal");
-  if (goal == nullptr) return FieldError(source, "goal", "missing: expected " + forms);
-  if (!goal->is_object()) return FieldError(source, "goal", "expected " + forms + ", " + Found(*goal));
-  if (Status s = CheckKeys(*goal, kGoalKeys, source, "goal"); !s) return s;
-  const Json* sit_on = Member(*goal, "sit_on");
-  const Json* position = Member(*goal, "position");
-  const Json* heading = Member(*goal, "heading");
-  if (sit_on && position) return FieldError(source, "goal", "give either \"sit_on\" or \"position\", not both");
-  if (!sit_on && !position) return FieldError(source, "goal", "expected \"sit_on\" or \"position\": " + forms);
-  if (sit_on) {
-    if (heading) {
-      return FieldError(source, "goal.heading",
-                        "only with \"position\" (seated, the character faces the way the chair faces)");
-    }
-    auto name = GetChairReference(*sit_on, *scene, source, "goal.sit_on");
-    if (!name) return name.error();
-    scene->goal.sit_on = *name;
-    return Status::Ok();
+Status ParseStart(const Json& j, Scene* scene, const std::string& source) {
+  const EndForm form{"start", "seated_on", "{\"seated_on\": \"<chair>\"} or {\"position\": [x, z], \"heading\": degrees}",
+                     "seated, the character faces the way its chair faces"};
+  std::optional<double> heading;
+  if (Status s = ParseEnd(j, form, kStartKeys, *scene, source, &scene->start.seated_on, &scene->start.position, &heading); !s) {
+    return s;
   }
-  auto p = GetPosition(*position, source, "goal.position");
-  if (!p) return p.error();
-  scene->goal.position = *p;
-  if (heading) {
-    auto v = GetAngle(*heading, source, "goal.heading");
-    if (!v) return v.error();
-    scene->goal.heading = *v;
-  }
+  if (heading) scene->start.heading = *heading;
   return Status::Ok();
+}
+
+Status ParseGoal(const Json& j, Scene* scene, const std::string& source) {
+  const EndForm form{"goal", "sit_on",
+                     "{\"sit_on\": \"<chair>\"} or {\"position\": [x, z]} with an optional \"heading\": degrees",
+                     "seated, the character faces the way the chair faces"};
+  return ParseEnd(j, form, kGoalKeys, *scene, source, &scene->goal.sit_on, &scene->goal.position, &scene->goal.heading);
 }
 
 Status ParseMotions(const Json& motions, Scene* scene, const std::string& source) {
