@@ -17,6 +17,7 @@ enum class ErrorCode {
   kParse,            // a file could not be parsed (message carries the position)
   kIo,               // a file could not be read or written
   kNotFound,         // an unknown name (motion, joint, segment, preset)
+  kLimit,            // a request exceeds a documented budget (frames, bytes, nesting, work)
 };
 
 // A data error: a code and a message that names the field, the value and what is allowed.

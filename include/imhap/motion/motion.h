@@ -1,6 +1,7 @@
 // The motion library: every generator by name, with its parameter specs.
 #pragma once
 
+#include <cstdint>
 #include <span>
 #include <string_view>
 
@@ -14,6 +15,9 @@ struct GenerateOptions {
   // when a motion's geometry is impossible, scan for the range of the parameter that would work
   // and name it in the error (costs many generations; a planner trying values turns it off)
   bool suggest_ranges = true;
+  // the most frames one generated clip may hold (0 = no limit): a motion or sequence that would
+  // need more fails with ErrorCode::kLimit, naming the budget, before it allocates the frames
+  std::int64_t max_frames = 0;
 };
 inline constexpr double kMinFps = 1.0, kMaxFps = 1000.0;
 
