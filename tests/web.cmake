@@ -6,6 +6,14 @@ target_link_libraries(server_tests PRIVATE imhap_view PkgConfig::IMHAP_HTTPLIB n
 target_include_directories(server_tests PRIVATE ${HTTPLIB_INCLUDE_DIR})
 target_compile_definitions(server_tests PRIVATE IMHAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# the server under slow, idle, hostile and many clients (raw sockets on 127.0.0.1, latency bounds:
+# run alone, not beside other tests)
+add_executable(server_load_tests view/server_load_test.cc)
+target_link_libraries(server_load_tests PRIVATE imhap_view GTest::gtest_main imhap_warnings nlohmann_json::nlohmann_json ZLIB::ZLIB)
+target_compile_definitions(server_load_tests PRIVATE IMHAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" IMHAP_CLI="$<TARGET_FILE:imhap>")
+add_dependencies(server_load_tests imhap)
+gtest_discover_tests(server_load_tests DISCOVERY_MODE PRE_TEST PROPERTIES RUN_SERIAL TRUE)
+
 # the page's playback controller against the C++ controller's cases (tests/data/playback_cases.json)
 # and the page in headless Chromium (playwright-core, Debian's chromium), when node and the
 # front-end packages (`npm ci --prefix web`) are there

@@ -7,8 +7,13 @@
 #include <atomic>
 #include <charconv>
 #include <chrono>
+#include <condition_variable>
+#include <cstdint>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <deque>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -18,9 +23,24 @@
 #include <string_view>
 #include <system_error>
 #include <thread>
+#include <unordered_map>
 #include <variant>
 
 #include <nlohmann/json.hpp>
+#include <openssl/evp.h>
+#include <openssl/sha.h>
+#include <zlib.h>
+
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <netdb.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <poll.h>
+#include <sys/epoll.h>
+#include <sys/eventfd.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 // Debian's libcpp-httplib was built with these; the header's classes must match the library's
 
@@ -607,10 +627,58 @@ Failure GenerationFailure(const Error& error, const GenerateRequest& r) {
   return f;
 }
 
-Result<Clip> Generate(const GenerateRequest& r) {
-  Expected<Clip> clip = r.sequence ? GenerateSequence(r.skeleton, r.steps, r.options, r.sequence_options)
-                                   : GenerateMotion(r.steps[0].motion, r.skeleton, r.steps[0].settings, r.options);
+std::string WithThousands(std::int64_t v) {
+  std::string digits = std::to_string(v < 0 ? -v : v), out;
+  for (std::size_t i = 0; i < digits.size(); ++i) {
+    if (i && (digits.size() - i) % 3 == 0) out += ' ';
+    out += digits[i];
+  }
+  return v < 0 ? "-" + out : out;
+}
+
+Failure FrameBudgetFailure(std::int64_t frames, std::int64_t max_frames, bool estimate) {
+  return Failure{422, std::string(estimate ? "the clip would have about " : "the clip has ") + WithThousands(frames) +
+                          " frames, over the budget of " + WithThousands(max_frames) +
+                          " frames a request (max_frames): lower fps or the motion's duration",
+                 "fps"};
+}
+
+// The frames a request would make, estimated before the real generation: every step generated
+// alone at a low rate (at most 10 fps, so the estimate costs at most a tenth of the frames it
+// counts) for its duration, stopping as soon as the sum is over the budget. Steps that fail alone
+// (a carried parameter they lack) count nothing here; the clip is checked again when made.
+std::optional<Failure> CheckFrameBudget(const GenerateRequest& r, std::int64_t max_frames) {
+  if (max_frames <= 0) return std::nullopt;
+  GenerateOptions probe = r.options;
+  probe.fps = std::min(r.options.fps, 10.0);
+  probe.suggest_ranges = false;
+  // a probe never needs more frames than the budget allows at its own rate
+  probe.max_frames = 2 * std::int64_t(std::ceil(double(max_frames) * probe.fps / r.options.fps)) + 100;
+  double seconds = 0.0;
+  for (const SequenceStep& step : r.steps) {
+    Expected<Clip> clip = GenerateMotion(step.motion, r.skeleton, step.settings, probe);
+    if (!clip) {
+      if (clip.error().code == ErrorCode::kLimit) return FrameBudgetFailure(max_frames + 1, max_frames, true);
+      continue;
+    }
+    seconds += clip->duration();
+    const double frames = seconds * r.options.fps + 1.0;
+    if (frames > double(max_frames)) return FrameBudgetFailure(std::int64_t(std::llround(frames)), max_frames, true);
+  }
+  return std::nullopt;
+}
+
+Result<Clip> Generate(const GenerateRequest& r, std::int64_t max_frames) {
+  if (auto over = CheckFrameBudget(r, max_frames)) return *over;
+  GenerateOptions options = r.options;
+  options.max_frames = max_frames;
+  Expected<Clip> clip = r.sequence ? GenerateSequence(r.skeleton, r.steps, options, r.sequence_options)
+                                   : GenerateMotion(r.steps[0].motion, r.skeleton, r.steps[0].settings, options);
+  if (!clip && clip.error().code == ErrorCode::kLimit) return Failure{422, clip.error().message, "fps"};
   if (!clip) return GenerationFailure(clip.error(), r);
+  if (max_frames > 0 && std::int64_t(clip->frames.size()) > max_frames) {
+    return FrameBudgetFailure(std::int64_t(clip->frames.size()), max_frames, false);
+  }
   return std::move(*clip);
 }
 
@@ -619,7 +687,13 @@ struct PlanResult {
   Plan plan;
 };
 
-Result<PlanResult> PlanRequest(const Json& scene_json) {
+Result<PlanResult> PlanRequest(const Json& scene_json, const ServeOptions& limits) {
+  if (auto it = scene_json.find("obstacles"); it != scene_json.end() && it->is_array() &&
+      it->size() > limits.max_obstacles) {
+    return Failure{422, "the scene has " + WithThousands(std::int64_t(it->size())) + " obstacles, over the budget of " +
+                            WithThousands(std::int64_t(limits.max_obstacles)) + " a request (max_obstacles)",
+                   "obstacles"};
+  }
   if (auto it = scene_json.find("body"); it != scene_json.end() && it->is_string()) {
     const std::string name = it->get<std::string>();
     if (name.find('/') != std::string::npos || name.find('\\') != std::string::npos ||
@@ -636,7 +710,60 @@ Result<PlanResult> PlanRequest(const Json& scene_json) {
   if (!skeleton) return Failure{400, skeleton.error().message, "body"};
   auto plan = PlanScene(*scene, *skeleton);
   if (!plan) return Failure{422, plan.error().message, ""};
+  if (limits.max_frames > 0 && std::int64_t(plan->clip.frames.size()) > limits.max_frames) {
+    return FrameBudgetFailure(std::int64_t(plan->clip.frames.size()), limits.max_frames, false);
+  }
   return PlanResult{std::move(*scene), std::move(*plan)};
+}
+
+// PlanRequest on a thread of its own, waited for at most plan_deadline_seconds: past it the
+// request gets 422 and the plan's thread finishes unobserved (at most max_plans_running at once,
+// 429 beyond). The thread owns everything it touches.
+Result<PlanResult> PlanWithDeadline(const Json& scene_json, const ServeOptions& limits,
+                                    const std::shared_ptr<std::atomic<int>>& running) {
+  if (limits.plan_deadline_seconds <= 0) return PlanRequest(scene_json, limits);
+  if (running->fetch_add(1) >= limits.max_plans_running) {
+    running->fetch_sub(1);
+    return Failure{429, "the server is already planning " + std::to_string(limits.max_plans_running) +
+                            " scenes (max_plans_running): try again when they finish",
+                   ""};
+  }
+  struct Job {
+    std::mutex mutex;
+    std::condition_variable done_cv;
+    std::optional<Result<PlanResult>> result;
+  };
+  auto job = std::make_shared<Job>();
+  try {
+    std::thread([job, running, scene = scene_json, limits] {
+      Result<PlanResult> r = Failure{500, "internal error", ""};
+      try {
+        r = PlanRequest(scene, limits);
+      } catch (const std::bad_alloc&) {
+        r = Failure{503, "out of memory", ""};
+      } catch (...) {
+      }
+      {
+        std::lock_guard<std::mutex> lock(job->mutex);
+        job->result = std::move(r);
+      }
+      running->fetch_sub(1);
+      job->done_cv.notify_all();
+    }).detach();
+  } catch (const std::system_error&) {
+    running->fetch_sub(1);
+    return Failure{503, "cannot start a planning thread", ""};
+  }
+  std::unique_lock<std::mutex> lock(job->mutex);
+  const auto deadline = std::chrono::duration<double>(limits.plan_deadline_seconds);
+  if (!job->done_cv.wait_for(lock, deadline, [&] { return job->result.has_value(); })) {
+    char seconds[32];
+    std::snprintf(seconds, sizeof seconds, "%g", limits.plan_deadline_seconds);
+    return Failure{422, std::string("the plan takes longer than the budget of ") + seconds +
+                            " s a request (plan_deadline_seconds): fewer obstacles or a shorter way",
+                   ""};
+  }
+  return std::move(*job->result);
 }
 
 std::string PlanJson(const PlanResult& p) {
@@ -692,6 +819,33 @@ std::optional<std::string> ReadFile(const fs::path& path) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// The Content-Security-Policy of an HTML page: only this server's scripts, styles, images and
+// API, plus the page's own inline scripts (the import map) by their SHA-256; no frames, plugins
+// or form posts elsewhere.
+std::string PageCsp(std::string_view html) {
+  std::string hashes;
+  std::size_t at = 0;
+  while ((at = html.find("<script", at)) != std::string_view::npos) {
+    const std::size_t tag_end = html.find('>', at);
+    if (tag_end == std::string_view::npos) break;
+    const std::string_view tag = html.substr(at, tag_end - at);
+    const std::size_t close = html.find("</script>", tag_end);
+    if (close == std::string_view::npos) break;
+    if (tag.find(" src=") == std::string_view::npos) {
+      const std::string_view body = html.substr(tag_end + 1, close - tag_end - 1);
+      unsigned char digest[SHA256_DIGEST_LENGTH];
+      SHA256(reinterpret_cast<const unsigned char*>(body.data()), body.size(), digest);
+      unsigned char b64[4 * ((SHA256_DIGEST_LENGTH + 2) / 3) + 1];
+      const int n = EVP_EncodeBlock(b64, digest, SHA256_DIGEST_LENGTH);
+      hashes += " 'sha256-" + std::string(reinterpret_cast<const char*>(b64), std::size_t(n)) + "'";
+    }
+    at = close + 9;
+  }
+  return "default-src 'self'; script-src 'self'" + hashes +
+         "; style-src 'self'; img-src 'self' data: blob:; connect-src 'self'; object-src 'none'; base-uri 'none'; "
+         "form-action 'self'; frame-ancestors 'none'";
 }
 
 bool Under(const fs::path& file, const fs::path& root) {
@@ -754,6 +908,7 @@ WebApp::WebApp(ServeOptions options) : options_(std::move(options)) {
   web_root_ = ec ? options_.web_dir : root.string();
   motions_json_ = MotionsSchemaJson();
   bodies_json_ = BodiesSchemaJson();
+  plans_running_ = std::make_shared<std::atomic<int>>(0);
 }
 
 namespace {
@@ -808,14 +963,14 @@ WebResponse WebApp::Handle(const WebRequest& request) const {
         if (auto* f = std::get_if<Failure>(&parsed)) return ToResponse(*f);
         const Json& j = std::get<Json>(parsed);
         if (path == "/api/plan") {
-          auto planned = PlanRequest(j);
+          auto planned = PlanWithDeadline(j, options_, plans_running_);
           if (auto* f = std::get_if<Failure>(&planned)) return ToResponse(*f);
           return JsonResponse(200, PlanJson(std::get<PlanResult>(planned)));
         }
         if (path == "/api/generate") {
           auto r = ParseGenerate(j);
           if (auto* f = std::get_if<Failure>(&r)) return ToResponse(*f);
-          auto clip = Generate(std::get<GenerateRequest>(r));
+          auto clip = Generate(std::get<GenerateRequest>(r), options_.max_frames);
           if (auto* f = std::get_if<Failure>(&clip)) return ToResponse(*f);
           return JsonResponse(200, ClipJson(std::get<Clip>(clip)));
         }
@@ -832,13 +987,13 @@ WebResponse WebApp::Handle(const WebRequest& request) const {
         if (auto s = j.find("scene"); s != j.end()) {
           if (j.size() != 1) return ErrorResponse(400, "an export of a scene takes only {\"scene\": {...}}", "scene");
           if (!s->is_object()) return ErrorResponse(400, "scene must be an object, not " + TypeName(*s), "scene");
-          auto planned = PlanRequest(*s);
+          auto planned = PlanWithDeadline(*s, options_, plans_running_);
           if (auto* f = std::get_if<Failure>(&planned)) return ToResponse(*f);
           clip = std::move(std::get<PlanResult>(planned).plan.clip);
         } else {
           auto r = ParseGenerate(j);
           if (auto* f = std::get_if<Failure>(&r)) return ToResponse(*f);
-          auto generated = Generate(std::get<GenerateRequest>(r));
+          auto generated = Generate(std::get<GenerateRequest>(r), options_.max_frames);
           if (auto* f = std::get_if<Failure>(&generated)) return ToResponse(*f);
           clip = std::move(std::get<Clip>(generated));
         }
@@ -867,9 +1022,14 @@ WebResponse WebApp::Handle(const WebRequest& request) const {
       return ErrorResponse(*status, *status == 400 ? "bad path" : "not found: " + path);
     }
     if (method != "GET" && method != "HEAD") return method_not_allowed("GET");
-    const fs::path root(web_root_);
+    const fs::path& rel = std::get<fs::path>(where);
     std::error_code ec;
-    const fs::path file = fs::weakly_canonical(root / std::get<fs::path>(where), ec);
+    // three.js must lie inside its own package folder, which may itself be a link (npm
+    // workspaces, a shared node_modules); everything else inside the web folder
+    const bool vendor = rel.begin() != rel.end() && *rel.begin() == "node_modules";
+    const fs::path root = vendor ? fs::weakly_canonical(fs::path(web_root_) / "node_modules" / "three", ec) : fs::path(web_root_);
+    if (ec) return ErrorResponse(404, "not found: " + path);
+    const fs::path file = fs::weakly_canonical(fs::path(web_root_) / rel, ec);
     if (ec || !Under(file, root)) return ErrorResponse(404, "not found: " + path);
     if (!fs::is_regular_file(file, ec)) return ErrorResponse(404, "not found: " + path);
     auto bytes = ReadFile(file);
@@ -879,6 +1039,7 @@ WebResponse WebApp::Handle(const WebRequest& request) const {
     r.content_type = std::string(ContentType(file.string()));
     r.body = std::move(*bytes);
     r.headers.emplace_back("Cache-Control", "no-cache");
+    if (r.content_type.rfind("text/html", 0) == 0) r.headers.emplace_back("Content-Security-Policy", PageCsp(r.body));
     return r;
   } catch (const std::bad_alloc&) {
     return ErrorResponse(503, "out of memory");
@@ -890,38 +1051,841 @@ WebResponse WebApp::Handle(const WebRequest& request) const {
 }
 
 // --- the socket layer ---------------------------------------------------------------------------
+//
+// cpp-httplib 0.11 (Debian's, compiled) gives each connection a worker of an 8-thread pool for as
+// long as it is open, with a per-recv timeout and no deadline for a request's head: a few slow
+// or idle clients hold every worker. Here httplib keeps parsing, routing and writing, but the
+// connections are ours:
+//
+//   accept (httplib's loop) -> Front: one epoll thread holds every connection between requests
+//     and reads a request's head (and a Content-Length body within the limit) into the
+//     connection's buffer, closing what is idle or too slow; a complete request goes to
+//   a worker pool (GET/HEAD: the light pool; POST and the rest: the heavy one), whose thread runs
+//     httplib's process_request on a ConnectionStream (the buffer first, then the socket, every
+//     wait bounded by the request's deadline), then hands the connection back to the Front.
+//
+// So a worker only ever waits for a client that has sent a whole request head.
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+constexpr std::size_t kMaxHeadBytes = 16 * 1024;  // a request line and headers (431 beyond)
+constexpr int kKeepAliveMaxCount = 1000;           // requests a connection may carry
+
+Clock::duration Seconds(double s) { return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s)); }
+
+struct Connection {
+  explicit Connection(int fd_) : fd(fd_), since(Clock::now()) {}
+  ~Connection() {
+    if (fd >= 0) {
+      ::shutdown(fd, SHUT_RDWR);
+      ::close(fd);
+    }
+  }
+  Connection(const Connection&) = delete;
+  Connection& operator=(const Connection&) = delete;
+
+  int fd;
+  std::string in;         // bytes read from the socket that httplib has not consumed yet
+  std::size_t in_at = 0;  // of `in`
+  Clock::time_point since;  // parked at (idle), or the first byte of the pending request
+  bool started = false;     // bytes of the next request have arrived
+  int served = 0;
+  // the request being served (set on the worker thread)
+  bool close_after = false;      // a handler answered without reading the body
+  std::string accept_encoding;  // the request's, taken away from httplib (it would use Brotli)
+
+  std::string_view pending() const { return std::string_view(in).substr(in_at); }
+  void Compact() {
+    if (in_at == in.size()) {
+      in.clear();
+      in_at = 0;
+    } else if (in_at > 0) {
+      in.erase(0, in_at);
+      in_at = 0;
+    }
+  }
+};
+using ConnectionPtr = std::unique_ptr<Connection>;
+
+thread_local Connection* tls_connection = nullptr;
+
+bool IEquals(std::string_view a, std::string_view b) {
+  return a.size() == b.size() &&
+         std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) { return std::tolower((unsigned char)x) == std::tolower((unsigned char)y); });
+}
+
+std::string_view Trim(std::string_view v) {
+  while (!v.empty() && (v.front() == ' ' || v.front() == '\t')) v.remove_prefix(1);
+  while (!v.empty() && (v.back() == ' ' || v.back() == '\t' || v.back() == '\r')) v.remove_suffix(1);
+  return v;
+}
+
+// Whether the buffered bytes hold a whole request to hand to a worker.
+enum class Readiness { kMore, kReady, kHeadTooLarge };
+struct Inspection {
+  Readiness readiness = Readiness::kMore;
+  bool heavy = false;  // not a GET or HEAD
+};
+
+Inspection Inspect(std::string_view data, std::size_t max_body) {
+  Inspection out;
+  const std::size_t end = data.find("\r\n\r\n");
+  if (end == std::string_view::npos) {
+    out.readiness = data.size() > kMaxHeadBytes ? Readiness::kHeadTooLarge : Readiness::kMore;
+    return out;
+  }
+  if (end > kMaxHeadBytes) {
+    out.readiness = Readiness::kHeadTooLarge;
+    return out;
+  }
+  out.heavy = !(data.rfind("GET ", 0) == 0 || data.rfind("HEAD ", 0) == 0);
+  out.readiness = Readiness::kReady;
+  // a body of a known length within the limit arrives here too (a slow one holds no worker)
+  std::optional<std::uint64_t> length;
+  std::size_t at = data.find("\r\n") + 2;
+  while (at < end + 2) {
+    const std::size_t eol = data.find("\r\n", at);
+    const std::string_view line = data.substr(at, eol - at);
+    at = eol + 2;
+    const std::size_t colon = line.find(':');
+    if (colon == std::string_view::npos) continue;
+    const std::string_view name = Trim(line.substr(0, colon)), value = Trim(line.substr(colon + 1));
+    if (IEquals(name, "transfer-encoding") || IEquals(name, "expect")) return out;  // httplib reads it
+    if (IEquals(name, "content-length")) {
+      std::uint64_t v = 0;
+      auto [p, ec] = std::from_chars(value.data(), value.data() + value.size(), v);
+      if (ec != std::errc() || p != value.data() + value.size() || length) return out;  // httplib's to judge
+      length = v;
+    }
+  }
+  if (!length || *length > max_body) return out;
+  if (data.size() < end + 4 + *length) out.readiness = Readiness::kMore;
+  return out;
+}
+
+// a short answer written by the Front itself (best effort: the socket is non-blocking)
+void SendAndForget(int fd, int status, std::string_view reason, std::string_view message) {
+  Json j;
+  j["error"] = std::string(message);
+  j["field"] = "";
+  const std::string body = j.dump();
+  const std::string text = "HTTP/1.1 " + std::to_string(status) + " " + std::string(reason) +
+                           "\r\nContent-Type: application/json\r\nConnection: close\r\nContent-Length: " +
+                           std::to_string(body.size()) + "\r\n\r\n" + body;
+  [[maybe_unused]] ssize_t n = ::send(fd, text.data(), text.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
+}
+
+// httplib's Stream over a Connection: the buffered bytes first, then the socket; every wait ends
+// at the request's deadline (reads) or the answer's (writes), and after io_timeout.
+class ConnectionStream final : public httplib::Stream {
+ public:
+  ConnectionStream(Connection& c, Clock::time_point read_deadline, Clock::time_point write_deadline, Clock::duration io)
+      : c_(c), read_deadline_(read_deadline), write_deadline_(write_deadline), io_(io) {}
+
+  bool is_readable() const override { return !c_.pending().empty() || Wait(POLLIN, read_deadline_); }
+  bool is_writable() const override { return Wait(POLLOUT, write_deadline_); }
+
+  ssize_t read(char* ptr, size_t size) override {
+    if (c_.pending().empty()) {
+      c_.in.clear();
+      c_.in_at = 0;
+      char buf[16384];
+      for (;;) {
+        const ssize_t n = ::recv(c_.fd, buf, sizeof buf, 0);
+        if (n > 0) {
+          c_.in.assign(buf, std::size_t(n));
+          break;
+        }
+        if (n == 0) return 0;
+        if (errno == EINTR) continue;
+        if ((errno != EAGAIN && errno != EWOULDBLOCK) || !Wait(POLLIN, read_deadline_)) return -1;
+      }
+    }
+    const std::size_t k = std::min(size, c_.pending().size());
+    std::memcpy(ptr, c_.in.data() + c_.in_at, k);
+    c_.in_at += k;
+    return ssize_t(k);
+  }
+
+  ssize_t write(const char* ptr, size_t size) override {
+    std::size_t done = 0;
+    while (done < size) {
+      const ssize_t n = ::send(c_.fd, ptr + done, size - done, MSG_NOSIGNAL);
+      if (n > 0) {
+        done += std::size_t(n);
+        continue;
+      }
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK) && Wait(POLLOUT, write_deadline_)) continue;
+      return -1;
+    }
+    return ssize_t(size);
+  }
+  using httplib::Stream::write;
+
+  void get_remote_ip_and_port(std::string& ip, int& port) const override { Name(true, ip, port); }
+  void get_local_ip_and_port(std::string& ip, int& port) const override { Name(false, ip, port); }
+  socket_t socket() const override { return c_.fd; }
+
+ private:
+  bool Wait(short events, Clock::time_point deadline) const {
+    for (;;) {
+      const auto left = std::min(deadline - Clock::now(), io_);
+      if (left <= Clock::duration::zero()) return false;
+      pollfd p{c_.fd, events, 0};
+      const int ms = int(std::chrono::ceil<std::chrono::milliseconds>(left).count());
+      const int r = ::poll(&p, 1, ms);
+      if (r > 0) return true;
+      if (r == 0) return false;
+      if (errno != EINTR) return false;
+    }
+  }
+  void Name(bool peer, std::string& ip, int& port) const {
+    sockaddr_storage addr{};
+    socklen_t len = sizeof addr;
+    const int r = peer ? ::getpeername(c_.fd, reinterpret_cast<sockaddr*>(&addr), &len)
+                       : ::getsockname(c_.fd, reinterpret_cast<sockaddr*>(&addr), &len);
+    ip.clear();
+    port = -1;
+    if (r != 0) return;
+    char host[NI_MAXHOST], serv[NI_MAXSERV];
+    if (::getnameinfo(reinterpret_cast<sockaddr*>(&addr), len, host, sizeof host, serv, sizeof serv,
+                      NI_NUMERICHOST | NI_NUMERICSERV) == 0) {
+      ip = host;
+      port = std::atoi(serv);
+    }
+  }
+
+  Connection& c_;
+  Clock::time_point read_deadline_, write_deadline_;
+  Clock::duration io_;
+};
+
+// Threads that serve connections with a whole request buffered; a bounded queue.
+class WorkerPool {
+ public:
+  using Work = std::function<void(ConnectionPtr)>;
+  WorkerPool(int threads, std::size_t max_queue, Work work) : max_queue_(max_queue), work_(std::move(work)) {
+    for (int i = 0; i < threads; ++i) threads_.emplace_back([this] { Loop(); });
+  }
+  ~WorkerPool() { Stop(); }
+  // false (the connection left with the caller) when the queue is full or the pool stopped
+  bool Push(ConnectionPtr& c) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (stop_ || queue_.size() >= max_queue_) return false;
+      queue_.push_back(std::move(c));
+    }
+    cv_.notify_one();
+    return true;
+  }
+  void Stop() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (stop_ && threads_.empty()) return;
+      stop_ = true;
+    }
+    cv_.notify_all();
+    for (std::thread& t : threads_) t.join();
+    threads_.clear();
+    queue_.clear();
+  }
+
+ private:
+  void Loop() {
+    for (;;) {
+      ConnectionPtr c;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        cv_.wait(lock, [&] { return stop_ || !queue_.empty(); });
+        if (stop_) return;
+        c = std::move(queue_.front());
+        queue_.pop_front();
+      }
+      work_(std::move(c));
+    }
+  }
+  std::size_t max_queue_;
+  Work work_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<ConnectionPtr> queue_;
+  bool stop_ = false;
+  std::vector<std::thread> threads_;
+};
+
+// The epoll thread that holds every connection between requests (server.cc, above).
+class Front {
+ public:
+  using Dispatch = std::function<void(ConnectionPtr, bool heavy)>;
+  Front(const ServeOptions& o, Dispatch dispatch) : options_(o), dispatch_(std::move(dispatch)) {}
+  ~Front() {
+    Stop();
+    // closed only here: a worker may still Wake() after Stop
+    if (epoll_ >= 0) ::close(epoll_);
+    if (wake_ >= 0) ::close(wake_);
+  }
+
+  bool Start() {
+    epoll_ = ::epoll_create1(EPOLL_CLOEXEC);
+    wake_ = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
+    if (epoll_ < 0 || wake_ < 0) return false;
+    epoll_event ev{};
+    ev.events = EPOLLIN;
+    ev.data.fd = wake_;
+    if (::epoll_ctl(epoll_, EPOLL_CTL_ADD, wake_, &ev) != 0) return false;
+    thread_ = std::thread([this] { Loop(); });
+    return true;
+  }
+  void Stop() {
+    stop_ = true;
+    Wake();
+    if (thread_.joinable()) thread_.join();
+    connections_.clear();
+    std::lock_guard<std::mutex> lock(mutex_);
+    inbox_.clear();
+  }
+  // from any thread: a new connection, or one back from a worker
+  void Park(ConnectionPtr c) {
+    if (stop_) return;  // closes it
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      inbox_.push_back(std::move(c));
+    }
+    Wake();
+  }
+  std::size_t open() const { return open_.load(); }
+
+ private:
+  void Wake() {
+    if (wake_ >= 0) {
+      const std::uint64_t one = 1;
+      [[maybe_unused]] ssize_t n = ::write(wake_, &one, sizeof one);
+    }
+  }
+
+  void Loop() {
+    epoll_event events[64];
+    auto last_sweep = Clock::now();
+    while (!stop_) {
+      const int n = ::epoll_wait(epoll_, events, 64, 100);
+      for (int i = 0; i < n && !stop_; ++i) {
+        const int fd = events[i].data.fd;
+        if (fd == wake_) {
+          std::uint64_t count;
+          [[maybe_unused]] ssize_t r = ::read(wake_, &count, sizeof count);
+          Adopt();
+          continue;
+        }
+        auto it = connections_.find(fd);
+        if (it != connections_.end()) Readable(it);
+      }
+      const auto now = Clock::now();
+      if (now - last_sweep >= std::chrono::milliseconds(100)) {
+        Sweep(now);
+        last_sweep = now;
+      }
+    }
+  }
+
+  void Adopt() {
+    std::vector<ConnectionPtr> inbox;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      inbox.swap(inbox_);
+    }
+    for (ConnectionPtr& c : inbox) {
+      c->Compact();
+      c->since = Clock::now();
+      c->started = !c->in.empty();
+      // a pipelined request may be here already
+      const Inspection look = Inspect(c->pending(), options_.max_body_bytes);
+      if (look.readiness == Readiness::kReady) {
+        dispatch_(std::move(c), look.heavy);
+        continue;
+      }
+      epoll_event ev{};
+      ev.events = EPOLLIN | EPOLLRDHUP;
+      ev.data.fd = c->fd;
+      if (::epoll_ctl(epoll_, EPOLL_CTL_ADD, c->fd, &ev) != 0) continue;  // closes it
+      const int fd = c->fd;
+      connections_[fd] = std::move(c);
+      ++open_;
+      if (int(connections_.size()) > options_.max_connections) CloseOldestIdle();
+    }
+  }
+
+  using Map = std::unordered_map<int, ConnectionPtr>;
+  ConnectionPtr Take(Map::iterator it) {
+    ConnectionPtr c = std::move(it->second);
+    connections_.erase(it);
+    ::epoll_ctl(epoll_, EPOLL_CTL_DEL, c->fd, nullptr);
+    --open_;
+    return c;
+  }
+
+  void Readable(Map::iterator it) {
+    Connection& c = *it->second;
+    const std::size_t cap = kMaxHeadBytes + options_.max_body_bytes + 4;
+    char buf[16384];
+    for (;;) {
+      const ssize_t n = ::recv(c.fd, buf, sizeof buf, 0);
+      if (n > 0) {
+        if (!c.started) {
+          c.started = true;
+          c.since = Clock::now();
+        }
+        c.in.append(buf, std::size_t(n));
+        if (c.in.size() > cap) break;
+        continue;
+      }
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) break;
+      Take(it);  // closed by the client, or an error: close
+      return;
+    }
+    const Inspection look = Inspect(c.pending(), options_.max_body_bytes);
+    if (look.readiness == Readiness::kReady) {
+      dispatch_(Take(it), look.heavy);
+    } else if (look.readiness == Readiness::kHeadTooLarge) {
+      SendAndForget(c.fd, 431, "Request Header Fields Too Large",
+                    "the request's head is over " + std::to_string(kMaxHeadBytes) + " bytes");
+      Take(it);
+    }
+  }
+
+  void Sweep(Clock::time_point now) {
+    const auto idle = Seconds(options_.idle_timeout_seconds), request = Seconds(options_.request_timeout_seconds);
+    for (auto it = connections_.begin(); it != connections_.end();) {
+      Connection& c = *it->second;
+      auto next = std::next(it);
+      if (c.started && now - c.since > request) {
+        char text[128];
+        std::snprintf(text, sizeof text, "the request did not arrive within %g s (request_timeout_seconds)",
+                      options_.request_timeout_seconds);
+        SendAndForget(c.fd, 408, "Request Timeout", text);
+        Take(it);
+      } else if (!c.started && now - c.since > idle) {
+        Take(it);
+      }
+      it = next;
+    }
+  }
+
+  // the idle connection parked longest (or, when none is idle, the slowest request)
+  void CloseOldestIdle() {
+    auto oldest = connections_.end();
+    auto rank = [](const Connection& c) { return std::make_pair(c.started, c.since); };
+    for (auto it = connections_.begin(); it != connections_.end(); ++it) {
+      if (oldest == connections_.end() || rank(*it->second) < rank(*oldest->second)) oldest = it;
+    }
+    if (oldest != connections_.end()) Take(oldest);
+  }
+
+  const ServeOptions& options_;
+  Dispatch dispatch_;
+  int epoll_ = -1, wake_ = -1;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+  std::mutex mutex_;
+  std::vector<ConnectionPtr> inbox_;
+  Map connections_;
+  std::atomic<std::size_t> open_{0};
+};
+
+// httplib's accept loop hands each socket to a TaskQueue; this one runs the task at once (it only
+// parks the socket in the Front).
+class InlineQueue final : public httplib::TaskQueue {
+ public:
+  void enqueue(std::function<void()> fn) override { fn(); }
+  void shutdown() override {}
+};
+
+// --- headers, origin and compression ---------------------------------------------------------
+
+// "127.0.0.1:8080" -> host "127.0.0.1", port "8080"; "[::1]:8080" -> "::1", "8080"
+bool SplitHost(std::string_view value, std::string& host, std::string& port) {
+  if (value.empty()) return false;
+  if (value.front() == '[') {
+    const std::size_t close = value.find(']');
+    if (close == std::string_view::npos) return false;
+    host = std::string(value.substr(1, close - 1));
+    const std::string_view rest = value.substr(close + 1);
+    if (!rest.empty() && rest.front() != ':') return false;
+    port = rest.empty() ? "" : std::string(rest.substr(1));
+    return true;
+  }
+  const std::size_t colon = value.rfind(':');
+  if (colon != std::string_view::npos && value.find(':') != colon) return false;  // bare IPv6
+  host = std::string(value.substr(0, colon));
+  port = colon == std::string_view::npos ? "" : std::string(value.substr(colon + 1));
+  return true;
+}
+
+bool IsIpLiteral(const std::string& host) {
+  in6_addr a6;
+  in_addr a4;
+  return ::inet_pton(AF_INET, host.c_str(), &a4) == 1 || ::inet_pton(AF_INET6, host.c_str(), &a6) == 1;
+}
+
+// DNS rebinding: a page of another site that got its name pointed at 127.0.0.1 sends its own
+// Host. Only an IP address, localhost or the bound host name, with our port, is this server.
+bool HostAllowed(const std::string& value, const std::string& bound_host, int port) {
+  std::string host, port_text;
+  if (!SplitHost(value, host, port_text)) return false;
+  const std::string expected_port = std::to_string(port);
+  if (!(port_text == expected_port || (port_text.empty() && port == 80))) return false;
+  return IEquals(host, "localhost") || IsIpLiteral(host) || IEquals(host, bound_host);
+}
+
+bool IsCompressible(const std::string& content_type) {
+  return content_type.rfind("text/", 0) == 0 || content_type.rfind("application/json", 0) == 0 ||
+         content_type.rfind("image/svg+xml", 0) == 0 || content_type.rfind("model/gltf+json", 0) == 0;
+}
+
+bool AcceptsGzip(std::string_view accept_encoding) {
+  std::size_t at = 0;
+  while (at <= accept_encoding.size()) {
+    std::size_t comma = accept_encoding.find(',', at);
+    if (comma == std::string_view::npos) comma = accept_encoding.size();
+    std::string_view item = Trim(accept_encoding.substr(at, comma - at));
+    const std::size_t semi = item.find(';');
+    const std::string_view coding = Trim(item.substr(0, semi));
+    if (IEquals(coding, "gzip")) {
+      if (semi == std::string_view::npos) return true;
+      const std::string_view q = Trim(item.substr(semi + 1));
+      return !(q == "q=0" || q == "q=0.0" || q == "q=0.00" || q == "q=0.000");
+    }
+    at = comma + 1;
+  }
+  return false;
+}
+
+// gzip at zlib's fastest level (~150 MB/s; httplib would use Brotli at its slowest, ~0.5 MB/s)
+std::optional<std::string> Gzip(const std::string& data) {
+  z_stream z{};
+  if (deflateInit2(&z, 1, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY) != Z_OK) return std::nullopt;
+  std::string out;
+  out.resize(deflateBound(&z, uLong(data.size())));
+  z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(data.data()));
+  z.avail_in = uInt(data.size());
+  z.next_out = reinterpret_cast<Bytef*>(out.data());
+  z.avail_out = uInt(out.size());
+  const int r = deflate(&z, Z_FINISH);
+  out.resize(z.total_out);
+  deflateEnd(&z);
+  if (r != Z_STREAM_END) return std::nullopt;
+  return out;
+}
+
+constexpr std::size_t kCompressFrom = 1400;  // smaller answers fit a packet as they are
+
+constexpr std::string_view kDefaultCsp = "default-src 'none'; frame-ancestors 'none'";
+
+void Answer(WebResponse out, httplib::Response& res) {
+  res.status = out.status;
+  bool csp = false;
+  for (const auto& [k, v] : out.headers) {
+    res.set_header(k.c_str(), v);
+    csp = csp || k == "Content-Security-Policy";
+  }
+  if (!csp) res.set_header("Content-Security-Policy", std::string(kDefaultCsp));
+  const Connection* c = tls_connection;
+  if (c && out.body.size() >= kCompressFrom && IsCompressible(out.content_type) && AcceptsGzip(c->accept_encoding)) {
+    if (auto z = Gzip(out.body)) {
+      res.set_header("Content-Encoding", "gzip");
+      res.set_header("Vary", "Accept-Encoding");
+      res.set_content(std::move(*z), out.content_type.c_str());
+      return;
+    }
+  }
+  res.set_content(std::move(out.body), out.content_type.c_str());
+}
+
+void Refuse(httplib::Response& res, int status, const std::string& message, const std::string& field, bool close) {
+  WebResponse out = ErrorResponse(status, message, field);
+  if (close) {
+    out.headers.emplace_back("Connection", "close");
+    if (tls_connection) tls_connection->close_after = true;
+  }
+  Answer(std::move(out), res);
+}
+
+std::string MediaType(const std::string& content_type) {
+  std::string t(Trim(std::string_view(content_type).substr(0, content_type.find(';'))));
+  std::transform(t.begin(), t.end(), t.begin(), [](unsigned char ch) { return char(std::tolower(ch)); });
+  return t;
+}
+
+WebRequest ToWebRequest(const httplib::Request& req) {
+  WebRequest r;
+  r.method = req.method;
+  r.path = req.path;
+  for (const auto& [k, v] : req.params) r.query.emplace_back(k, v);
+  return r;
+}
+
+// Why this request may not be served, before its body is read: a foreign Host, a cross-origin
+// POST, a body that is not JSON, an encoding or length we cannot bound.
+std::optional<std::pair<int, std::pair<std::string, std::string>>> Screen(const httplib::Request& req,
+                                                                          const ServeOptions& o, int port) {
+  auto refuse = [](int status, std::string message, std::string field) {
+    return std::make_optional(std::make_pair(status, std::make_pair(std::move(message), std::move(field))));
+  };
+  if (!req.has_header("Host")) return refuse(400, "the request has no Host header", "Host");
+  const std::string host = req.get_header_value("Host");
+  if (!HostAllowed(host, o.host, port)) {
+    return refuse(421, "Host '" + host + "' is not this server (only 127.0.0.1, localhost, [::1], an IP address or '" +
+                           o.host + "', with port " + std::to_string(port) + ": a guard against DNS rebinding)",
+                  "Host");
+  }
+  if (req.method == "GET" || req.method == "HEAD") return std::nullopt;
+  // a state-changing request: only from our own page
+  if (req.has_header("Origin")) {
+    const std::string origin = req.get_header_value("Origin");
+    if (origin != "http://" + host) {
+      return refuse(403, "cross-origin request from '" + origin + "' refused (only pages of http://" + host + " may post)",
+                    "Origin");
+    }
+  }
+  if (req.has_header("Sec-Fetch-Site")) {
+    const std::string site = req.get_header_value("Sec-Fetch-Site");
+    if (site != "same-origin" && site != "none") {
+      return refuse(403, "cross-site request (Sec-Fetch-Site: " + site + ") refused", "Sec-Fetch-Site");
+    }
+  }
+  if (req.method == "POST" && MediaType(req.get_header_value("Content-Type")) != "application/json") {
+    return refuse(415, "Content-Type '" + req.get_header_value("Content-Type") +
+                           "' refused: a POST must be application/json (forms and text/plain posts of other sites are not served)",
+                  "Content-Type");
+  }
+  if (req.has_header("Content-Encoding")) {
+    const std::string e = MediaType(req.get_header_value("Content-Encoding"));
+    if (e != "gzip" && e != "deflate" && e != "br" && e != "identity") {
+      return refuse(415, "Content-Encoding '" + req.get_header_value("Content-Encoding") +
+                             "' is not supported (gzip, deflate, br or none)",
+                    "Content-Encoding");
+    }
+  }
+  if (req.has_header("Transfer-Encoding") && !IEquals(req.get_header_value("Transfer-Encoding"), "chunked")) {
+    return refuse(501, "Transfer-Encoding '" + req.get_header_value("Transfer-Encoding") + "' is not supported (chunked or none)",
+                  "Transfer-Encoding");
+  }
+  if (req.has_header("Content-Length")) {
+    const std::string v = req.get_header_value("Content-Length");
+    std::uint64_t n = 0;
+    auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), n);
+    if (ec != std::errc() || p != v.data() + v.size()) return refuse(400, "Content-Length '" + v + "' is not a number", "Content-Length");
+    if (n > o.max_body_bytes) {
+      return refuse(413, "the request body has " + v + " bytes, over the limit of " + std::to_string(o.max_body_bytes) +
+                             " (max_body_bytes)", "");
+    }
+  }
+  return std::nullopt;
+}
+
+// the reason an address cannot be bound: bind a probe socket the way httplib does
+std::string BindFailure(const std::string& host, int port) {
+  addrinfo hints{}, *info = nullptr;
+  hints.ai_family = AF_UNSPEC;
+  hints.ai_socktype = SOCK_STREAM;
+  hints.ai_flags = AI_PASSIVE | AI_NUMERICSERV;
+  const std::string service = std::to_string(port);
+  if (::getaddrinfo(host.c_str(), service.c_str(), &hints, &info) != 0 || info == nullptr) {
+    return "not an address of this machine";
+  }
+  std::string why = "cannot bind";
+  for (addrinfo* a = info; a; a = a->ai_next) {
+    const int fd = ::socket(a->ai_family, a->ai_socktype | SOCK_CLOEXEC, a->ai_protocol);
+    if (fd < 0) continue;
+    int yes = 1;
+    ::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+    const int r = ::bind(fd, a->ai_addr, a->ai_addrlen);
+    const int err = errno;
+    ::close(fd);
+    if (r == 0) continue;
+    why = err == EADDRINUSE      ? "address in use (another server listens there: stop it or choose another --port)"
+          : err == EADDRNOTAVAIL ? "not an address of this machine"
+          : err == EACCES        ? "permission denied (ports below 1024 need privileges)"
+                                 : std::string(std::strerror(err));
+    break;
+  }
+  ::freeaddrinfo(info);
+  return why;
+}
+
+}  // namespace
+
+// httplib's Server with our connections (above).
+class HttpServer final : public httplib::Server {
+ public:
+  explicit HttpServer(const ServeOptions& o)
+      : options_(o),
+        front_(options_, [this](ConnectionPtr c, bool heavy) { Dispatch(std::move(c), heavy); }) {
+    new_task_queue = [] { return new InlineQueue; };
+    // no SO_REUSEPORT (httplib's default): a second server on the port must fail to bind
+    set_socket_options([](socket_t sock) {
+      int yes = 1;
+      ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+    });
+    set_tcp_nodelay(true);
+    set_keep_alive_max_count(kKeepAliveMaxCount);
+    set_keep_alive_timeout(std::max<time_t>(1, time_t(options_.idle_timeout_seconds)));
+  }
+  ~HttpServer() override { Shutdown(); }
+
+  // after a bind: httplib listens with a backlog of 5; raise it
+  void RaiseBacklog() {
+    const socket_t sock = svr_sock_;
+    if (sock != INVALID_SOCKET) ::listen(sock, SOMAXCONN);
+  }
+  bool Start() {
+    const int hw = int(std::max(2u, std::thread::hardware_concurrency()));
+    light_ = std::make_unique<WorkerPool>(4, 256, [this](ConnectionPtr c) { Work(std::move(c)); });
+    heavy_ = std::make_unique<WorkerPool>(hw, 64, [this](ConnectionPtr c) { Work(std::move(c)); });
+    return front_.Start();
+  }
+  void Shutdown() {
+    stopping_ = true;
+    front_.Stop();
+    if (light_) light_->Stop();
+    if (heavy_) heavy_->Stop();
+    front_.Stop();  // what the workers handed back meanwhile
+  }
+  std::size_t open_connections() const { return front_.open(); }
+
+ private:
+  bool process_and_close_socket(socket_t sock) override {
+    const int flags = ::fcntl(sock, F_GETFL, 0);
+    ::fcntl(sock, F_SETFL, flags | O_NONBLOCK);
+    int yes = 1;
+    ::setsockopt(sock, IPPROTO_TCP, TCP_NODELAY, &yes, sizeof yes);
+    auto c = std::make_unique<Connection>(sock);
+    if (stopping_) return false;  // closes it
+    front_.Park(std::move(c));
+    return true;
+  }
+
+  void Dispatch(ConnectionPtr c, bool heavy) {
+    WorkerPool* pool = heavy ? heavy_.get() : light_.get();
+    if (pool && pool->Push(c)) return;
+    if (c) SendAndForget(c->fd, 503, "Service Unavailable", "the server is busy: too many requests are waiting, try again");
+  }
+
+  void Work(ConnectionPtr c) {
+    const auto now = Clock::now();
+    const auto io = Seconds(options_.io_timeout_seconds);
+    ConnectionStream stream(*c, now + Seconds(options_.request_timeout_seconds),
+                            now + Seconds(options_.request_timeout_seconds + 30.0), io);
+    c->close_after = false;
+    c->accept_encoding.clear();
+    tls_connection = c.get();
+    const bool last = c->served + 1 >= kKeepAliveMaxCount || stopping_;
+    bool closed = false;
+    bool ok = false;
+    try {
+      ok = process_request(stream, last, closed, [](httplib::Request& req) {
+        // compression is ours (Answer): httplib would compress with Brotli at its slowest level
+        if (tls_connection) tls_connection->accept_encoding = req.get_header_value("Accept-Encoding");
+        req.headers.erase("Accept-Encoding");
+      });
+    } catch (...) {
+      ok = false;
+    }
+    tls_connection = nullptr;
+    ++c->served;
+    if (c->close_after) LingeringClose(*c);
+    if (!ok || closed || last || c->close_after || stopping_) return;  // closes it
+    front_.Park(std::move(c));
+  }
+
+  // after an answer that left the body unread: stop writing and read what the client still sends
+  // for a moment, so that closing does not reset the connection before it reads the answer
+  static void LingeringClose(Connection& c) {
+    ::shutdown(c.fd, SHUT_WR);
+    const auto until = Clock::now() + std::chrono::milliseconds(250);
+    char buf[16384];
+    std::size_t drained = 0;
+    while (drained < (std::size_t(8) << 20)) {
+      const auto left = std::chrono::ceil<std::chrono::milliseconds>(until - Clock::now()).count();
+      if (left <= 0) break;
+      pollfd p{c.fd, POLLIN, 0};
+      if (::poll(&p, 1, int(left)) <= 0) break;
+      const ssize_t n = ::recv(c.fd, buf, sizeof buf, 0);
+      if (n <= 0) break;
+      drained += std::size_t(n);
+    }
+  }
+
+  ServeOptions options_;
+  Front front_;
+  std::unique_ptr<WorkerPool> light_, heavy_;
+  std::atomic<bool> stopping_{false};
+};
+
 struct WebServer::Impl {
-  explicit Impl(ServeOptions o) : app(std::move(o)) {}
+  explicit Impl(ServeOptions o) : app(o), server(app.options()) {}
   WebApp app;
-  httplib::Server server;
+  HttpServer server;
   int port = -1;
   std::atomic<bool> running{false};
   std::atomic<bool> stop_requested{false};
 };
 
 WebServer::WebServer(ServeOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {
-  httplib::Server& s = impl_->server;
+  HttpServer& s = impl_->server;
   const WebApp* app = &impl_->app;
-  s.set_payload_max_length(impl_->app.options().max_body_bytes);
-  s.set_keep_alive_max_count(100);
-  auto handler = [app](const httplib::Request& req, httplib::Response& res) {
-    WebRequest r;
-    r.method = req.method;
-    r.path = req.path;
-    for (const auto& [k, v] : req.params) r.query.emplace_back(k, v);
-    r.body = req.body;
-    WebResponse out = app->Handle(r);
-    res.status = out.status;
-    for (const auto& [k, v] : out.headers) res.set_header(k, v);
-    res.set_header("X-Content-Type-Options", "nosniff");
-    res.set_content(std::move(out.body), out.content_type);
-  };
-  s.Get(".*", handler);
-  s.Post(".*", handler);
-  s.Put(".*", handler);
-  s.Delete(".*", handler);
-  s.Patch(".*", handler);
-  s.Options(".*", handler);
+  Impl* impl = impl_.get();
+  s.set_payload_max_length(app->options().max_body_bytes);
+  s.set_default_headers({{"X-Content-Type-Options", "nosniff"},
+                         {"X-Frame-Options", "DENY"},
+                         {"Referrer-Policy", "no-referrer"},
+                         {"Cross-Origin-Opener-Policy", "same-origin"},
+                         {"Cross-Origin-Resource-Policy", "same-origin"}});
+  // every request but a POST is answered here, before httplib would read a body
+  s.set_pre_routing_handler([app, impl](const httplib::Request& req, httplib::Response& res) {
+    if (auto refused = Screen(req, app->options(), impl->port)) {
+      Refuse(res, refused->first, refused->second.first, refused->second.second, true);
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    if (req.method == "POST") return httplib::Server::HandlerResponse::Unhandled;
+    WebRequest r = ToWebRequest(req);
+    Answer(app->Handle(r), res);
+    // a body of another method is never read: close after the answer
+    if (req.method != "GET" && req.method != "HEAD" && tls_connection &&
+        (req.has_header("Content-Length") || req.has_header("Transfer-Encoding"))) {
+      res.set_header("Connection", "close");
+      tls_connection->close_after = true;
+    }
+    return httplib::Server::HandlerResponse::Handled;
+  });
+  // POST: the body read as it streams (and as it inflates), never more than max_body_bytes
+  s.Post(".*", [app](const httplib::Request& req, httplib::Response& res, const httplib::ContentReader& reader) {
+    const std::size_t max = app->options().max_body_bytes;
+    WebRequest r = ToWebRequest(req);
+    bool too_large = false;
+    const bool read = reader([&](const char* data, size_t n) {
+      if (r.body.size() + n > max) {
+        too_large = true;
+        return false;
+      }
+      r.body.append(data, n);
+      return true;
+    });
+    if (too_large) {
+      const bool encoded = req.has_header("Content-Encoding");
+      Refuse(res, 413, std::string("the request body is over the limit of ") + std::to_string(max) + " bytes" +
+                           (encoded ? " once inflated" : "") + " (max_body_bytes)",
+             "", true);
+      return;
+    }
+    if (!read) {
+      Refuse(res, 400, "the request body could not be read (it ended early, or its chunks or compressed data are malformed)", "", true);
+      return;
+    }
+    Answer(app->Handle(r), res);
+  });
   s.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
     res.status = 500;
     res.set_content("{\"error\":\"internal error\",\"field\":\"\"}", "application/json");
@@ -932,13 +1896,17 @@ WebServer::WebServer(ServeOptions options) : impl_(std::make_unique<Impl>(std::m
     j["error"] = res.status == 413   ? "the request body is too large"
                  : res.status == 404 ? "not found"
                  : res.status == 405 ? "method not allowed"
+                 : res.status == 414 ? "the request's URI is too long"
                                      : "bad request (HTTP " + std::to_string(res.status) + ")";
     j["field"] = "";
     res.set_content(j.dump(), "application/json");
   });
 }
 
-WebServer::~WebServer() { Stop(); }
+WebServer::~WebServer() {
+  Stop();
+  impl_->server.Shutdown();
+}
 
 Status WebServer::Bind() {
   const ServeOptions& o = impl_->app.options();
@@ -952,9 +1920,9 @@ Status WebServer::Bind() {
   }
   if (impl_->port <= 0) {
     impl_->port = -1;
-    return MakeError(ErrorCode::kIo, "cannot listen on " + o.host + ":" + std::to_string(o.port) +
-                                         " (in use, or not an address of this machine)");
+    return MakeError(ErrorCode::kIo, "cannot listen on " + o.host + ":" + std::to_string(o.port) + ": " + BindFailure(o.host, o.port));
   }
+  impl_->server.RaiseBacklog();
   return Status::Ok();
 }
 
@@ -969,7 +1937,8 @@ std::string WebServer::url() const {
 void WebServer::Run() {
   if (impl_->port <= 0 || impl_->stop_requested) return;
   impl_->running = true;
-  impl_->server.listen_after_bind();
+  if (impl_->server.Start()) impl_->server.listen_after_bind();
+  impl_->server.Shutdown();
   impl_->running = false;
 }
 

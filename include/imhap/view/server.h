@@ -17,7 +17,9 @@
 // Serve put it behind cpp-httplib on a socket.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
@@ -28,11 +30,32 @@
 
 namespace imhap {
 
+// The budgets every request is held to (docs/web.md, "Budgets"): over one, a request gets a 4xx
+// naming the limit before the work is done.
 struct ServeOptions {
   std::string host = "127.0.0.1";     // the address to bind; loopback unless told otherwise
   int port = 8080;                    // 0: any free port (WebServer::port() tells which)
   std::string web_dir;                // the page's folder; empty: DefaultWebDir()
-  std::size_t max_body_bytes = 1u << 20;  // larger request bodies get 413
+  // request bodies: larger ones get 413, counted as they stream in (Content-Length, chunked, and
+  // after inflating gzip/deflate/br), so no more than this is ever buffered
+  std::size_t max_body_bytes = 1u << 20;
+  // frames one /api/generate, /api/export or /api/plan answer may hold (422 beyond): bounds the
+  // memory (~2 kB a frame in the clip, ~0.6 kB in the answer) and the time (~1 us a frame)
+  std::int64_t max_frames = 20000;
+  // obstacles one scene may have (422 beyond)
+  std::size_t max_obstacles = 5000;
+  // a plan that has not finished after this long gets 422 (it finishes on its own thread and is
+  // dropped); at most max_plans_running such threads at once (429 beyond)
+  double plan_deadline_seconds = 0.8;
+  int max_plans_running = 2;
+  // the socket layer: a request's head (and a Content-Length body) must arrive within
+  // request_timeout_seconds of its first byte; a connection without a request is closed after
+  // idle_timeout_seconds; slow or idle connections wait in one poll thread and never hold a
+  // worker; each read or write of a worker waits at most io_timeout_seconds
+  double request_timeout_seconds = 10.0;
+  double idle_timeout_seconds = 5.0;
+  double io_timeout_seconds = 5.0;
+  int max_connections = 512;  // open connections; beyond, the oldest idle one is closed
 };
 
 // The web folder of the source tree this library was built from (IMHAP_WEB_DIR).
@@ -75,6 +98,7 @@ class WebApp {
   std::string web_root_;    // canonical web folder
   std::string motions_json_;
   std::string bodies_json_;
+  std::shared_ptr<std::atomic<int>> plans_running_;  // plans on their own threads (deadline)
 };
 
 // WebApp on a socket (cpp-httplib). Bind, then Run on some thread until Stop.
@@ -85,7 +109,8 @@ class WebServer {
   WebServer(const WebServer&) = delete;
   WebServer& operator=(const WebServer&) = delete;
 
-  // Binds options.host:options.port (port 0: a free port). Fails naming the address.
+  // Binds options.host:options.port (port 0: a free port). Fails naming the address and why
+  // ("address in use" when another process listens there).
   Status Bind();
   int port() const;
   // "http://127.0.0.1:8080/" once bound
