@@ -687,6 +687,47 @@ struct PlanResult {
   Plan plan;
 };
 
+// The fewest frames a plan can have: its way (start, waypoints, goal in a straight line) walked at
+// the fastest the scene's walk or crouch-walk settings allow. A scene whose goal is far away is
+// refused before the planner allocates its frames; the clip is checked again when made.
+std::optional<Failure> CheckPlanFrameBudget(const Scene& scene, std::int64_t max_frames) {
+  if (max_frames <= 0) return std::nullopt;
+  auto place = [&](const std::optional<std::string>& chair, const Vec2& position) {
+    const SceneChair* c = chair ? scene.FindChair(*chair) : nullptr;
+    return c ? c->position : position;
+  };
+  std::vector<Vec2> way{place(scene.start.seated_on, scene.start.position)};
+  way.insert(way.end(), scene.waypoints.begin(), scene.waypoints.end());
+  way.push_back(place(scene.goal.sit_on, scene.goal.position));
+  double length = 0.0;
+  for (std::size_t i = 1; i < way.size(); ++i) length += (way[i] - way[i - 1]).norm();
+  double fastest = 0.0;  // m/s
+  for (const char* name : {"walk", "crouch-walk"}) {
+    const MotionInfo* info = FindMotion(name);
+    if (info == nullptr) continue;
+    std::vector<ParamSetting> settings;
+    for (const auto& [motion, set] : scene.motion_settings) {
+      if (motion == name) settings.insert(settings.end(), set.begin(), set.end());
+    }
+    auto values = ResolveParams(info->name, info->params, settings);
+    if (!values) return std::nullopt;  // the planner names the bad setting
+    double step = 0.0, cadence = 0.0;
+    for (std::size_t i = 0; i < info->params.size(); ++i) {
+      if (info->params[i].name == "step_length") step = (*values)[i];
+      if (info->params[i].name == "cadence") cadence = (*values)[i];
+    }
+    fastest = std::max(fastest, step * cadence / 60.0);
+  }
+  if (!(fastest > 0.0) || !std::isfinite(length)) return std::nullopt;
+  const double frames = scene.fps * length / fastest;
+  if (frames <= double(max_frames)) return std::nullopt;
+  char way_text[96];
+  std::snprintf(way_text, sizeof way_text, " (%.1f m at most %.2f m/s at %g fps)", length, fastest, scene.fps);
+  return Failure{422, "the plan would have at least " + WithThousands(std::int64_t(frames)) + " frames" + way_text +
+                          ", over the budget of " + WithThousands(max_frames) + " frames a request (max_frames)",
+                 "fps"};
+}
+
 Result<PlanResult> PlanRequest(const Json& scene_json, const ServeOptions& limits) {
   if (auto it = scene_json.find("obstacles"); it != scene_json.end() && it->is_array() &&
       it->size() > limits.max_obstacles) {
@@ -708,6 +749,7 @@ Result<PlanResult> PlanRequest(const Json& scene_json, const ServeOptions& limit
   if (!body) return Failure{400, body.error().message, "body"};
   auto skeleton = BuildSkeleton(*body);
   if (!skeleton) return Failure{400, skeleton.error().message, "body"};
+  if (auto over = CheckPlanFrameBudget(*scene, limits.max_frames)) return *over;
   auto plan = PlanScene(*scene, *skeleton);
   if (!plan) return Failure{422, plan.error().message, ""};
   if (limits.max_frames > 0 && std::int64_t(plan->clip.frames.size()) > limits.max_frames) {
@@ -1071,6 +1113,10 @@ using Clock = std::chrono::steady_clock;
 
 constexpr std::size_t kMaxHeadBytes = 16 * 1024;  // a request line and headers (431 beyond)
 constexpr int kKeepAliveMaxCount = 1000;           // requests a connection may carry
+// a Content-Length body up to this size is read by the Front before a worker sees the request
+// (a slow one holds no worker); larger ones are read by the worker, within the request's deadline,
+// so that parked connections hold at most this much each
+constexpr std::size_t kFrontBodyBytes = 64 * 1024;
 
 Clock::duration Seconds(double s) { return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s)); }
 
@@ -1091,6 +1137,7 @@ struct Connection {
   Clock::time_point since;  // parked at (idle), or the first byte of the pending request
   bool started = false;     // bytes of the next request have arrived
   int served = 0;
+  bool may_gzip = true;  // the peer is another machine (or ServeOptions::gzip_loopback)
   // the request being served (set on the worker thread)
   bool close_after = false;      // a handler answered without reading the body
   std::string accept_encoding;  // the request's, taken away from httplib (it would use Brotli)
@@ -1141,7 +1188,7 @@ Inspection Inspect(std::string_view data, std::size_t max_body) {
   }
   out.heavy = !(data.rfind("GET ", 0) == 0 || data.rfind("HEAD ", 0) == 0);
   out.readiness = Readiness::kReady;
-  // a body of a known length within the limit arrives here too (a slow one holds no worker)
+  // a small body of a known length arrives here too (a slow one holds no worker)
   std::optional<std::uint64_t> length;
   std::size_t at = data.find("\r\n") + 2;
   while (at < end + 2) {
@@ -1159,7 +1206,7 @@ Inspection Inspect(std::string_view data, std::size_t max_body) {
       length = v;
     }
   }
-  if (!length || *length > max_body) return out;
+  if (!length || *length > std::min(max_body, kFrontBodyBytes)) return out;
   if (data.size() < end + 4 + *length) out.readiness = Readiness::kMore;
   return out;
 }
@@ -1427,7 +1474,7 @@ class Front {
 
   void Readable(Map::iterator it) {
     Connection& c = *it->second;
-    const std::size_t cap = kMaxHeadBytes + options_.max_body_bytes + 4;
+    const std::size_t cap = kMaxHeadBytes + kFrontBodyBytes + 4;
     char buf[16384];
     for (;;) {
       const ssize_t n = ::recv(c.fd, buf, sizeof buf, 0);
@@ -1592,7 +1639,8 @@ void Answer(WebResponse out, httplib::Response& res) {
   }
   if (!csp) res.set_header("Content-Security-Policy", std::string(kDefaultCsp));
   const Connection* c = tls_connection;
-  if (c && out.body.size() >= kCompressFrom && IsCompressible(out.content_type) && AcceptsGzip(c->accept_encoding)) {
+  if (c && c->may_gzip && out.body.size() >= kCompressFrom && IsCompressible(out.content_type) &&
+      AcceptsGzip(c->accept_encoding)) {
     if (auto z = Gzip(out.body)) {
       res.set_header("Content-Encoding", "gzip");
       res.set_header("Vary", "Accept-Encoding");
@@ -1685,6 +1733,21 @@ std::optional<std::pair<int, std::pair<std::string, std::string>>> Screen(const 
   return std::nullopt;
 }
 
+// whether a connection comes from this machine (127.0.0.0/8, ::1, ::ffff:127.0.0.0/104)
+bool IsLoopbackPeer(int fd) {
+  sockaddr_storage addr{};
+  socklen_t len = sizeof addr;
+  if (::getpeername(fd, reinterpret_cast<sockaddr*>(&addr), &len) != 0) return false;
+  if (addr.ss_family == AF_INET) {
+    return (ntohl(reinterpret_cast<const sockaddr_in*>(&addr)->sin_addr.s_addr) >> 24) == 127;
+  }
+  if (addr.ss_family == AF_INET6) {
+    const in6_addr& a = reinterpret_cast<const sockaddr_in6*>(&addr)->sin6_addr;
+    return IN6_IS_ADDR_LOOPBACK(&a) || (IN6_IS_ADDR_V4MAPPED(&a) && a.s6_addr[12] == 127);
+  }
+  return false;
+}
+
 // the reason an address cannot be bound: bind a probe socket the way httplib does
 std::string BindFailure(const std::string& host, int port) {
   addrinfo hints{}, *info = nullptr;
@@ -1762,6 +1825,7 @@ class HttpServer final : public httplib::Server {
     int yes = 1;
     ::setsockopt(sock, IPPROTO_TCP, TCP_NODELAY, &yes, sizeof yes);
     auto c = std::make_unique<Connection>(sock);
+    c->may_gzip = options_.gzip_loopback || !IsLoopbackPeer(sock);
     if (stopping_) return false;  // closes it
     front_.Park(std::move(c));
     return true;

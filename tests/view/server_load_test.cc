@@ -292,7 +292,8 @@ void GetsAnswerBeside(int n) {
     int status = 0;
     const double ms = TimedGet(server.port(), server.host(), i % 2 ? "/api/bodies" : "/", &status);
     if (ms < 0.0) {
-      ADD_FAILURE() << "GET " << i << " got no answer within 2 s with " << n << " slow and " << n << " idle connections open";
+      ADD_FAILURE() << "GET " << i << " got no answer within 2 s with " << n << " slow and " << n
+                    << " idle connections open";
       break;
     }
     EXPECT_EQ(status, 200);
@@ -552,6 +553,24 @@ TEST(ServerBudget, PlanObstaclesOverTheBudgetAreRefusedInUnder1s) {
   EXPECT_LT(ms, 1000.0);
 }
 
+TEST(ServerBudget, PlansThatWouldOverrunTheFramesAreRefusedBeforePlanning) {
+  Running server;
+  ASSERT_TRUE(server.bound());
+  // a goal 2 km away: at least 100 000 frames at 60 fps
+  Raw c(server.port());
+  const auto t0 = Clock::now();
+  ASSERT_TRUE(c.Send(Post(server.host(), "/api/plan",
+                          R"({"fps": 60, "start": {"position": [0, 0]}, "goal": {"position": [0, 2000]}})")));
+  auto r = c.Read(milliseconds(5000));
+  ASSERT_TRUE(r);
+  const double ms = Ms(Clock::now() - t0);
+  std::printf("figure: plan of a 2 km walk: %d in %.1f ms: %s\n", r->status, ms, r->body.c_str());
+  EXPECT_EQ(r->status, 422) << r->body;
+  EXPECT_NE(r->body.find("max_frames"), std::string::npos) << r->body;
+  EXPECT_NE(r->body.find("2000.0 m"), std::string::npos) << r->body;
+  EXPECT_LT(ms, 1000.0);
+}
+
 TEST(ServerBudget, PlansOverTheDeadlineAreRefusedAtTheDeadline) {
   IMHAP_SKIP_IF_EXTERNAL();
   ServeOptions options;
@@ -650,7 +669,10 @@ TEST(ServerSecurity, EveryAnswerSendsCspAndFrameHeaders) {
 // --- 7. compression is cheap -----------------------------------------------------------------------
 
 TEST(ServerSpeed, AnswersAreGzippedQuicklyNotBrotli) {
-  Running server;
+  IMHAP_SKIP_IF_EXTERNAL();
+  ServeOptions options;
+  options.gzip_loopback = true;  // what a client on another machine gets
+  Running server(options);
   ASSERT_TRUE(server.bound());
   const std::string accept = "Accept-Encoding: gzip, deflate, br\r\n";
   Raw plain(server.port()), packed(server.port());
@@ -673,8 +695,17 @@ TEST(ServerSpeed, AnswersAreGzippedQuicklyNotBrotli) {
     if (i == 0)
       std::printf("figure: Fig. 15 answer %zu kB, gzipped %zu kB\n", identity->body.size() >> 10, r->body.size() >> 10);
   }
-  std::printf("figure: Fig. 15 generate with Accept-Encoding br: median %.1f ms, max %.1f ms\n", Percentile(times, 0.5),
-              *std::max_element(times.begin(), times.end()));
+  std::vector<double> plain_times;
+  for (int i = 0; i < 5; ++i) {
+    const auto t0 = Clock::now();
+    ASSERT_TRUE(plain.Send(Post(server.host(), "/api/generate", kFig15)));
+    ASSERT_TRUE(plain.Read(milliseconds(10000)));
+    plain_times.push_back(Ms(Clock::now() - t0));
+  }
+  std::printf(
+      "figure: Fig. 15 generate over the socket: with Accept-Encoding br (gzipped) median %.1f ms, max %.1f ms; "
+      "without, median %.1f ms\n",
+      Percentile(times, 0.5), *std::max_element(times.begin(), times.end()), Percentile(plain_times, 0.5));
   EXPECT_LT(Percentile(times, 0.5), 150.0);
   // the page's scripts too
   Raw js(server.port());
@@ -683,6 +714,27 @@ TEST(ServerSpeed, AnswersAreGzippedQuicklyNotBrotli) {
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 200);
   EXPECT_EQ(r->header("content-encoding"), "gzip");
+}
+
+TEST(ServerSpeed, LoopbackAnswersAreNeitherBrotliNorGzipAndFast) {
+  Running server;
+  ASSERT_TRUE(server.bound());
+  Raw c(server.port());
+  std::vector<double> times;
+  for (int i = 0; i < 5; ++i) {
+    const auto t0 = Clock::now();
+    ASSERT_TRUE(c.Send(Post(server.host(), "/api/generate", kFig15,
+                            "Content-Type: application/json\r\nAccept-Encoding: gzip, deflate, br\r\n")));
+    auto r = c.Read(milliseconds(10000));
+    ASSERT_TRUE(r);
+    times.push_back(Ms(Clock::now() - t0));
+    ASSERT_EQ(r->status, 200);
+    EXPECT_EQ(r->header("content-encoding"), "");
+    EXPECT_EQ(Json::parse(r->body)["frame_count"], 661);
+  }
+  std::printf("figure: Fig. 15 generate on loopback with Accept-Encoding br: median %.1f ms, max %.1f ms\n",
+              Percentile(times, 0.5), *std::max_element(times.begin(), times.end()));
+  EXPECT_LT(Percentile(times, 0.5), 150.0);
 }
 
 // --- 8. a used port --------------------------------------------------------------------------------

@@ -56,6 +56,10 @@ struct ServeOptions {
   double idle_timeout_seconds = 5.0;
   double io_timeout_seconds = 5.0;
   int max_connections = 512;  // open connections; beyond, the oldest idle one is closed
+  // answers over 1.4 kB of text or JSON are gzipped (zlib's fastest level) for clients that accept
+  // it on other machines; on this one the transfer costs less than the compression (the Fig. 15
+  // answer: 2.5 ms as it is, ~10 ms gzipped), unless this is set (tests)
+  bool gzip_loopback = false;
 };
 
 // The web folder of the source tree this library was built from (IMHAP_WEB_DIR).
