@@ -636,8 +636,11 @@ std::string WithThousands(std::int64_t v) {
   return v < 0 ? "-" + out : out;
 }
 
+// frames < 0: more than the budget, by how much unknown
 Failure FrameBudgetFailure(std::int64_t frames, std::int64_t max_frames, bool estimate) {
-  return Failure{422, std::string(estimate ? "the clip would have about " : "the clip has ") + WithThousands(frames) +
+  const std::string count = frames < 0 ? "more than " + WithThousands(max_frames) : WithThousands(frames);
+  const std::string has = !estimate ? "the clip has " : frames < 0 ? "the clip would have " : "the clip would have about ";
+  return Failure{422, has + count +
                           " frames, over the budget of " + WithThousands(max_frames) +
                           " frames a request (max_frames): lower fps or the motion's duration",
                  "fps"};
@@ -658,7 +661,7 @@ std::optional<Failure> CheckFrameBudget(const GenerateRequest& r, std::int64_t m
   for (const SequenceStep& step : r.steps) {
     Expected<Clip> clip = GenerateMotion(step.motion, r.skeleton, step.settings, probe);
     if (!clip) {
-      if (clip.error().code == ErrorCode::kLimit) return FrameBudgetFailure(max_frames + 1, max_frames, true);
+      if (clip.error().code == ErrorCode::kLimit) return FrameBudgetFailure(-1, max_frames, true);
       continue;
     }
     seconds += clip->duration();
@@ -1810,6 +1813,7 @@ class HttpServer final : public httplib::Server {
     return front_.Start();
   }
   void Shutdown() {
+    std::lock_guard<std::mutex> lock(shutdown_mutex_);
     stopping_ = true;
     front_.Stop();
     if (light_) light_->Stop();
@@ -1886,6 +1890,7 @@ class HttpServer final : public httplib::Server {
   Front front_;
   std::unique_ptr<WorkerPool> light_, heavy_;
   std::atomic<bool> stopping_{false};
+  std::mutex shutdown_mutex_;
 };
 
 struct WebServer::Impl {
@@ -1917,8 +1922,8 @@ WebServer::WebServer(ServeOptions options) : impl_(std::make_unique<Impl>(std::m
     WebRequest r = ToWebRequest(req);
     Answer(app->Handle(r), res);
     // a body of another method is never read: close after the answer
-    if (req.method != "GET" && req.method != "HEAD" && tls_connection &&
-        (req.has_header("Content-Length") || req.has_header("Transfer-Encoding"))) {
+    if (tls_connection && ((req.has_header("Content-Length") && req.get_header_value("Content-Length") != "0") ||
+                           req.has_header("Transfer-Encoding"))) {
       res.set_header("Connection", "close");
       tls_connection->close_after = true;
     }

@@ -13,8 +13,14 @@
 // and the request field it is about ("parameters.chair_height", "sequence[2].motion", "body"),
 // so that a page can show it next to the field. Nothing outside the web folder is ever served.
 //
+// Every request is held to the budgets of ServeOptions (body bytes, frames, obstacles, planning
+// time); over one it gets a 4xx naming the budget's option.
+//
 // Two layers: WebApp answers one request without sockets (tests, benchmarks); WebServer and
-// Serve put it behind cpp-httplib on a socket.
+// Serve put it behind cpp-httplib on a socket, with connections of their own: one poll thread
+// holds every connection until a whole request head is there (slow and idle clients hold no
+// worker), and a request is served only for this server's Host, a POST only from its own page
+// as application/json (docs/web.md, "Security").
 #pragma once
 
 #include <atomic>
