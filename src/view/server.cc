@@ -761,6 +761,20 @@ Result<PlanResult> PlanRequest(const Json& scene_json, const ServeOptions& limit
   return PlanResult{std::move(*scene), std::move(*plan)};
 }
 
+// Sanitizer builds run the same work 5-10 times slower: their time budgets are that much longer,
+// so that a request within the budget in a release build is within it in theirs too
+#if defined(__SANITIZE_ADDRESS__)
+constexpr double kTimeBudgetScale = 10.0;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr double kTimeBudgetScale = 10.0;
+#else
+constexpr double kTimeBudgetScale = 1.0;
+#endif
+#else
+constexpr double kTimeBudgetScale = 1.0;
+#endif
+
 // PlanRequest on a thread of its own, waited for at most plan_deadline_seconds: past it the
 // request gets 422 and the plan's thread finishes unobserved (at most max_plans_running at once,
 // 429 beyond). The thread owns everything it touches.
@@ -800,10 +814,11 @@ Result<PlanResult> PlanWithDeadline(const Json& scene_json, const ServeOptions& 
     return Failure{503, "cannot start a planning thread", ""};
   }
   std::unique_lock<std::mutex> lock(job->mutex);
-  const auto deadline = std::chrono::duration<double>(limits.plan_deadline_seconds);
+  const double budget = limits.plan_deadline_seconds * kTimeBudgetScale;
+  const auto deadline = std::chrono::duration<double>(budget);
   if (!job->done_cv.wait_for(lock, deadline, [&] { return job->result.has_value(); })) {
     char seconds[32];
-    std::snprintf(seconds, sizeof seconds, "%g", limits.plan_deadline_seconds);
+    std::snprintf(seconds, sizeof seconds, "%g", budget);
     return Failure{422, std::string("the plan takes longer than the budget of ") + seconds +
                             " s a request (plan_deadline_seconds): fewer obstacles or a shorter way",
                    ""};
