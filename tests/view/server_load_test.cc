@@ -43,6 +43,19 @@ using std::chrono::milliseconds;
 
 const std::string kSource = IMHAP_SOURCE_DIR;
 
+// the bounds are for release builds; sanitizer builds run the same work 5-10 times slower
+#if defined(__SANITIZE_ADDRESS__)
+constexpr double kSlow = 5.0;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr double kSlow = 5.0;
+#else
+constexpr double kSlow = 1.0;
+#endif
+#else
+constexpr double kSlow = 1.0;
+#endif
+
 double Ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
 
 double Percentile(std::vector<double> v, double p) {
@@ -306,7 +319,7 @@ void GetsAnswerBeside(int n) {
   const double worst = *std::max_element(times.begin(), times.end());
   std::printf("figure: %d slow + %d idle connections: GET p50 %.2f ms, max %.2f ms (%zu GETs)\n", n, n,
               Percentile(times, 0.5), worst, times.size());
-  EXPECT_LT(worst, 100.0);
+  EXPECT_LT(worst, 100.0 * kSlow);
 }
 
 TEST(ServerLoad, GetAnswersWithin100msBeside8SlowAnd8IdleConnections) { GetsAnswerBeside(8); }
@@ -355,7 +368,7 @@ TEST(ServerLoad, KeepAliveGetP50Under2ms) {
   }
   std::printf("figure: keep-alive GET /api/bodies, one connection: p50 %.3f ms, p99 %.3f ms (%zu requests)\n",
               Percentile(times, 0.5), Percentile(times, 0.99), times.size());
-  EXPECT_LT(Percentile(times, 0.5), 2.0);
+  EXPECT_LT(Percentile(times, 0.5), 2.0 * kSlow);
 }
 
 TEST(ServerLoad, ThirtyTwoClientsP99Under50ms) {
@@ -387,7 +400,7 @@ TEST(ServerLoad, ThirtyTwoClientsP99Under50ms) {
   std::printf("figure: %d keep-alive clients x %d GETs: p50 %.3f ms, p99 %.3f ms\n", kClients, kRequests,
               Percentile(all, 0.5), Percentile(all, 0.99));
   EXPECT_EQ(all.size(), std::size_t(kClients * kRequests));
-  EXPECT_LT(Percentile(all, 0.99), 50.0);
+  EXPECT_LT(Percentile(all, 0.99), 50.0 * kSlow);
 }
 
 // --- 3. bodies held to the limit while they stream -----------------------------------------------
@@ -430,7 +443,7 @@ TEST(ServerBodies, GzipBodyIsRefusedAtTheLimitWhileInflating) {
   std::printf("figure: gzip body of %zu kB inflating to 64 MB: 413 in %.1f ms\n", bomb.size() >> 10, ms);
   EXPECT_EQ(r->status, 413);
   EXPECT_NE(r->body.find("once inflated"), std::string::npos) << r->body;
-  EXPECT_LT(ms, 1000.0);
+  EXPECT_LT(ms, 1000.0 * kSlow);
 
   // a small gzip body is read as its JSON
   Raw ok(server.port());
@@ -463,7 +476,7 @@ TEST(ServerBodies, UnboundableEncodingsAndLengthsAreRefusedBeforeTheBody) {
     ASSERT_TRUE(r);
     EXPECT_EQ(r->status, 413);
     EXPECT_NE(r->body.find("67108864"), std::string::npos) << r->body;
-    EXPECT_LT(Ms(Clock::now() - t0), 1000.0);
+    EXPECT_LT(Ms(Clock::now() - t0), 1000.0 * kSlow);
     EXPECT_TRUE(c.ClosedWithin(milliseconds(2000)));
   }
   {
@@ -506,7 +519,7 @@ TEST(ServerBudget, FramesOverTheBudgetAreRefusedInUnder1s) {
     EXPECT_EQ(r->status, 422) << r->body;
     EXPECT_NE(r->body.find("max_frames"), std::string::npos) << r->body;
     EXPECT_NE(r->body.find("20 000"), std::string::npos) << r->body;
-    EXPECT_LT(ms, 1000.0);
+    EXPECT_LT(ms, 1000.0 * kSlow);
   }
   // within the budget: 4 steps at 1000 fps
   Raw c(server.port());
@@ -550,7 +563,7 @@ TEST(ServerBudget, PlanObstaclesOverTheBudgetAreRefusedInUnder1s) {
   EXPECT_EQ(r->status, 422) << r->body;
   EXPECT_NE(r->body.find("max_obstacles"), std::string::npos) << r->body;
   EXPECT_EQ(Json::parse(r->body)["field"], "obstacles");
-  EXPECT_LT(ms, 1000.0);
+  EXPECT_LT(ms, 1000.0 * kSlow);
 }
 
 TEST(ServerBudget, PlansThatWouldOverrunTheFramesAreRefusedBeforePlanning) {
@@ -568,7 +581,7 @@ TEST(ServerBudget, PlansThatWouldOverrunTheFramesAreRefusedBeforePlanning) {
   EXPECT_EQ(r->status, 422) << r->body;
   EXPECT_NE(r->body.find("max_frames"), std::string::npos) << r->body;
   EXPECT_NE(r->body.find("2000.0 m"), std::string::npos) << r->body;
-  EXPECT_LT(ms, 1000.0);
+  EXPECT_LT(ms, 1000.0 * kSlow);
 }
 
 TEST(ServerBudget, PlansOverTheDeadlineAreRefusedAtTheDeadline) {
@@ -587,7 +600,7 @@ TEST(ServerBudget, PlansOverTheDeadlineAreRefusedAtTheDeadline) {
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 422) << r->body;
   EXPECT_NE(r->body.find("plan_deadline_seconds"), std::string::npos) << r->body;
-  EXPECT_LT(Ms(Clock::now() - t0), 1000.0);
+  EXPECT_LT(Ms(Clock::now() - t0), 1000.0 * kSlow);
   // the abandoned plan finishes on its own; the server still answers
   std::this_thread::sleep_for(milliseconds(50));
   int status = 0;
@@ -706,7 +719,7 @@ TEST(ServerSpeed, AnswersAreGzippedQuicklyNotBrotli) {
       "figure: Fig. 15 generate over the socket: with Accept-Encoding br (gzipped) median %.1f ms, max %.1f ms; "
       "without, median %.1f ms\n",
       Percentile(times, 0.5), *std::max_element(times.begin(), times.end()), Percentile(plain_times, 0.5));
-  EXPECT_LT(Percentile(times, 0.5), 150.0);
+  EXPECT_LT(Percentile(times, 0.5), 150.0 * kSlow);
   // the page's scripts too
   Raw js(server.port());
   ASSERT_TRUE(js.Send(Get(server.host(), "/src/app.js", accept)));
@@ -734,7 +747,7 @@ TEST(ServerSpeed, LoopbackAnswersAreNeitherBrotliNorGzipAndFast) {
   }
   std::printf("figure: Fig. 15 generate on loopback with Accept-Encoding br: median %.1f ms, max %.1f ms\n",
               Percentile(times, 0.5), *std::max_element(times.begin(), times.end()));
-  EXPECT_LT(Percentile(times, 0.5), 150.0);
+  EXPECT_LT(Percentile(times, 0.5), 150.0 * kSlow);
 }
 
 // --- 8. a used port --------------------------------------------------------------------------------
