@@ -1158,6 +1158,7 @@ struct Connection {
   bool may_gzip = true;  // the peer is another machine (or ServeOptions::gzip_loopback)
   // the request being served (set on the worker thread)
   bool close_after = false;      // a handler answered without reading the body
+  bool body_pending = false;     // the request announced a body (drain it a moment before closing)
   std::string accept_encoding;  // the request's, taken away from httplib (it would use Brotli)
 
   std::string_view pending() const { return std::string_view(in).substr(in_at); }
@@ -1862,6 +1863,7 @@ class HttpServer final : public httplib::Server {
     ConnectionStream stream(*c, now + Seconds(options_.request_timeout_seconds),
                             now + Seconds(options_.request_timeout_seconds + 30.0), io);
     c->close_after = false;
+    c->body_pending = false;
     c->accept_encoding.clear();
     tls_connection = c.get();
     const bool last = c->served + 1 >= kKeepAliveMaxCount || stopping_;
@@ -1870,7 +1872,11 @@ class HttpServer final : public httplib::Server {
     try {
       ok = process_request(stream, last, closed, [](httplib::Request& req) {
         // compression is ours (Answer): httplib would compress with Brotli at its slowest level
-        if (tls_connection) tls_connection->accept_encoding = req.get_header_value("Accept-Encoding");
+        if (tls_connection) {
+        tls_connection->accept_encoding = req.get_header_value("Accept-Encoding");
+        tls_connection->body_pending = req.has_header("Transfer-Encoding") ||
+                                       (req.has_header("Content-Length") && req.get_header_value("Content-Length") != "0");
+      }
         req.headers.erase("Accept-Encoding");
       });
     } catch (...) {
@@ -1878,7 +1884,7 @@ class HttpServer final : public httplib::Server {
     }
     tls_connection = nullptr;
     ++c->served;
-    if (c->close_after) LingeringClose(*c);
+    if (c->close_after && c->body_pending) LingeringClose(*c);
     if (!ok || closed || last || c->close_after || stopping_) return;  // closes it
     front_.Park(std::move(c));
   }
