@@ -58,7 +58,7 @@ set_target_properties(imhap_core PROPERTIES EXPORT_NAME core POSITION_INDEPENDEN
 # imhap::io — file formats (JSON clip, body files, BVH, glTF, FBX, Collada, X3D) and characters
 add_library(imhap_io src/io/atomic_file.cc src/io/body_json.cc src/io/bvh.cc src/io/clip_json.cc
   src/io/sequence_json.cc src/io/scene_json.cc src/io/plan_json.cc src/io/rig.cc src/io/clip_file.cc src/io/character.cc src/io/gltf.cc src/io/fbx.cc
-  src/io/collada.cc src/io/x3d.cc src/io/fbx_read.cc)
+  src/io/collada.cc src/io/x3d.cc src/io/fbx_read.cc src/io/limits.cc)
 add_library(imhap::io ALIAS imhap_io)
 target_link_libraries(imhap_io PUBLIC imhap_core PRIVATE nlohmann_json::nlohmann_json fmt::fmt TinyGLTF::TinyGLTF
   pugixml::pugixml ZLIB::ZLIB $<BUILD_INTERFACE:imhap_warnings>)

@@ -1,4 +1,5 @@
 #include "imhap/io/atomic_file.h"
+#include "imhap/io/limits.h"
 
 #include <cerrno>
 #include <cstdio>
@@ -12,18 +13,8 @@
 
 namespace imhap {
 
-Expected<std::string> ReadFile(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    return MakeError(ErrorCode::kIo, path + ": is a folder, not a file");
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return MakeError(ErrorCode::kIo, path + ": cannot be read (" + std::strerror(errno) + ")");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) return MakeError(ErrorCode::kIo, path + ": read failed");
-  return buffer.str();
-}
+// regular files only, at most a JSON file's limit (see imhap/io/limits.h and src/io/limits.cc)
+Expected<std::string> ReadFile(const std::string& path) { return ReadFile(path, kMaxJsonFileBytes, "a JSON file"); }
 
 Status WriteFileAtomically(const std::string& path, std::string_view content) {
   namespace fs = std::filesystem;

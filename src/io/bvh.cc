@@ -1,4 +1,5 @@
 #include "imhap/io/bvh.h"
+#include "imhap/io/limits.h"
 
 #include <algorithm>
 #include <array>
@@ -202,6 +203,9 @@ Expected<BvhMotion> ParseBvh(std::string_view text, const std::string& source) {
         }
         motion.channel_count += int(n);
       }
+      if (motion.joints.size() >= kMaxBvhJoints) {
+        return fail("more than " + std::to_string(kMaxBvhJoints) + " joints and End Sites (imhap's limit)");
+      }
       motion.joints.push_back(joint);
       stack.push_back(int(motion.joints.size()) - 1);
       expect_name = false;
@@ -229,6 +233,16 @@ Expected<BvhMotion> ParseBvh(std::string_view text, const std::string& source) {
   // every value takes at least two bytes ("0 "): a larger count cannot be in the file
   if (frames * std::max(1, motion.channel_count) > double(text.size())) {
     return fail("Frames: " + std::to_string(std::llround(std::min(frames, 1e15))) + " is more than the file holds");
+  }
+  // imhap's limits: a frame count (a file without channels holds no bytes per frame) and the
+  // values of all frames together
+  if (frames > double(kMaxBvhFrames)) {
+    return fail("Frames: " + std::to_string(std::llround(frames)) + " is more than the " + std::to_string(kMaxBvhFrames) +
+                " frames imhap reads");
+  }
+  if (frames * motion.channel_count > double(kMaxBvhValues)) {
+    return fail("Frames: " + std::to_string(std::llround(frames)) + " of " + std::to_string(motion.channel_count) +
+                " channels is more than the " + std::to_string(kMaxBvhValues) + " values imhap reads");
   }
   motion.frames.resize(std::size_t(frames));
   for (auto& values : motion.frames) {

@@ -398,6 +398,9 @@ Expected<ReadRig> ReadColladaRig(std::string_view bytes, const std::string& path
 }
 
 Expected<ReadRig> ReadAnyRig(std::string_view bytes, const std::string& path) {
+  if (HasExtension(path, ".dae")) {
+    if (Status limits = CheckXmlLimits(bytes, path); !limits) return limits.error();  // before pugixml's DOM
+  }
   if (HasExtension(path, ".bvh")) return ReadBvhRig(bytes, path);
   if (HasExtension(path, ".glb") || HasExtension(path, ".gltf")) {
     auto character = ReadGltfCharacter(bytes, path);
@@ -673,7 +676,7 @@ Status Measure(Character* c, const std::vector<Vec3>& rest_file, const Character
 
 Expected<ReadRig> ReadRigFile(const std::string& path) {
   if (auto supported = CharacterFormatOf(path); !supported) return supported.error();
-  auto bytes = ReadFile(path);
+  auto bytes = ReadFile(path, kMaxCharacterFileBytes, "a character file");
   if (!bytes) return bytes.error();
   return ReadAnyRig(*bytes, path);
 }
@@ -737,7 +740,7 @@ Expected<CharacterScan> ScanCharacter(const std::string& path, const CharacterRe
 
 Expected<Character> LoadCharacter(const std::string& path, const CharacterReadOptions& options) {
   if (auto supported = CharacterFormatOf(path); !supported) return supported.error();
-  auto bytes = ReadFile(path);
+  auto bytes = ReadFile(path, kMaxCharacterFileBytes, "a character file");
   if (!bytes) return bytes.error();
   return LoadCharacterFromBytes(*bytes, path, options);
 }

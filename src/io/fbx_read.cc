@@ -10,6 +10,7 @@
 //             'b' 'i' 'l' 'f' 'd' (uint32 count, uint32 encoding 0 stored / 1 zlib, uint32 bytes)
 // All little endian. Every read is checked against the enclosing record's end first.
 #include "imhap/io/fbx_read.h"
+#include "imhap/io/limits.h"
 
 #include <zlib.h>
 
@@ -102,6 +103,9 @@ class Parser {
         return Fail(pos, "record end offset " + std::to_string(end) + " is outside " + (top ? "the file" : "its parent") +
                              " (bytes " + std::to_string(pos) + " to " + std::to_string(limit) + ")");
       }
+      if (++records_ > kMaxFbxRecords) {
+        return Fail(pos, "more than " + std::to_string(kMaxFbxRecords) + " records (imhap's limit)");
+      }
       FbxRecord record;
       record.offset = pos;
       record.end = std::size_t(end);
@@ -118,6 +122,12 @@ class Parser {
         return Fail(pos, "record " + Quoted(record.name) + ": " + std::to_string(count) + " properties cannot fit in " +
                              std::to_string(bytes) + " bytes");
       }
+      properties_ += count;
+      if (properties_ > kMaxFbxProperties) {
+        return Fail(pos, "record " + Quoted(record.name) + ": more than " + std::to_string(kMaxFbxProperties) +
+                             " properties in the file (imhap's limit)");
+      }
+      record.properties.reserve(std::size_t(count));
       std::size_t p = props_start;
       for (std::uint64_t k = 0; k < count; ++k) {
         FbxProperty property;
@@ -239,6 +249,8 @@ class Parser {
   bool wide_;
   std::size_t header_;
   std::optional<Error> error_;
+  std::size_t records_ = 0;       // read so far, against kMaxFbxRecords
+  std::uint64_t properties_ = 0;  // against kMaxFbxProperties
 };
 
 bool LooksLikeAsciiFbx(std::string_view bytes) {
@@ -398,6 +410,12 @@ class Builder {
     }
     return nullptr;
   }
+  // the template's P named `name` (indexed: every Model looks there, so a linear search would
+  // cost models x template properties)
+  const FbxRecord* TemplateP(std::string_view name) const {
+    const auto it = template_index_.find(name);
+    return it == template_index_.end() ? nullptr : it->second;
+  }
   // a P's value (its 5th property on), `n` numbers
   Status Numbers(const FbxRecord& p, std::string_view what, int n, double* values) const {
     if (p.properties.size() < std::size_t(4 + n)) {
@@ -422,7 +440,7 @@ class Builder {
   // a model's property, else the template's, else `fallback`
   Status Vector(const Model& m, std::string_view name, const Vec3& fallback, Vec3* out) const {
     const FbxRecord* p = FindP(m.record->Child("Properties70"), name);
-    if (!p) p = FindP(template_, name);
+    if (!p) p = TemplateP(name);
     *out = fallback;
     if (!p) return Status::Ok();
     double v[3];
@@ -432,7 +450,7 @@ class Builder {
   }
   Status Integer(const Model& m, std::string_view name, int fallback, int* out, const FbxRecord** where) const {
     const FbxRecord* p = FindP(m.record->Child("Properties70"), name);
-    if (!p) p = FindP(template_, name);
+    if (!p) p = TemplateP(name);
     *out = fallback;
     *where = p;
     if (!p) return Status::Ok();
@@ -519,6 +537,14 @@ class Builder {
       for (const FbxRecord& t : type.children) {
         if (t.name == "PropertyTemplate" && !t.properties.empty() && t.properties[0].text == "FbxNode") {
           template_ = t.Child("Properties70");
+          if (template_) {
+            for (const FbxRecord& p : template_->children) {
+              // the first P of a name, as FindP finds it
+              if (p.name == "P" && !p.properties.empty() && p.properties[0].type == 'S') {
+                template_index_.emplace(p.properties[0].text, &p);
+              }
+            }
+          }
           return Status::Ok();
         }
       }
@@ -730,6 +756,7 @@ class Builder {
   const FbxDocument& doc_;
   const std::string& source_;
   const FbxRecord* template_ = nullptr;
+  std::unordered_map<std::string_view, const FbxRecord*> template_index_;  // the template's Ps by name
   std::unordered_map<std::int64_t, Object> objects_;
   std::vector<Model> models_;
 };

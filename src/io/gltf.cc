@@ -1,8 +1,11 @@
 #include "imhap/io/gltf.h"
+#include "imhap/io/limits.h"
 
 // Debian's libtinygltf is built with its defaults (stb_image and stb_image_write enabled, file
 // system callbacks on), which is what the header declares without any TINYGLTF_* macro.
 #include <tiny_gltf.h>
+
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <bit>
@@ -418,8 +421,11 @@ bool KeepImageBytes(tinygltf::Image* image, const int, std::string*, std::string
 }
 
 // File access for external buffers and images: regular files only (not /dev/zero or a FIFO, which
-// would never end), of at most 4 GiB; tinygltf never writes.
-constexpr std::uintmax_t kMaxExternalBytes = std::uintmax_t(std::numeric_limits<std::uint32_t>::max());
+// would never end), of at most kMaxGltfBufferBytes together (the bytes read so far are counted in
+// the callbacks' user data); tinygltf never writes.
+struct ExternalBudget {
+  std::uint64_t read = 0;
+};
 
 bool RegularFileExists(const std::string& path, void*) {
   std::error_code error;
@@ -428,17 +434,26 @@ bool RegularFileExists(const std::string& path, void*) {
 
 std::string SamePath(const std::string& path, void*) { return path; }
 
-bool ReadRegularFile(std::vector<unsigned char>* out, std::string* err, const std::string& path, void*) {
+bool ReadRegularFile(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user_data) {
   std::error_code error;
   if (!std::filesystem::is_regular_file(path, error)) {
     if (err) *err += "'" + path + "' is not a regular file. ";
     return false;
   }
   const std::uintmax_t size = std::filesystem::file_size(path, error);
-  if (error || size > kMaxExternalBytes) {
-    if (err) *err += "'" + path + "' cannot be read or is larger than 4 GiB. ";
+  if (error) {
+    if (err) *err += "'" + path + "' cannot be read. ";
     return false;
   }
+  auto* budget = static_cast<ExternalBudget*>(user_data);
+  if (budget && (size > kMaxGltfBufferBytes || budget->read + size > kMaxGltfBufferBytes)) {
+    if (err) {
+      *err += "'" + path + "' (" + ByteCount(size) + ") would make the external files read more than the " +
+              ByteCount(kMaxGltfBufferBytes) + " imhap reads for a glTF file (its limit). ";
+    }
+    return false;
+  }
+  if (budget) budget->read += size;
   std::ifstream in(path, std::ios::binary);
   out->resize(std::size_t(size));
   if (!in || !in.read(reinterpret_cast<char*>(out->data()), std::streamsize(size))) {
@@ -469,31 +484,37 @@ std::uint32_t ReadU32(const unsigned char* p) {
   return std::uint32_t(p[0]) | std::uint32_t(p[1]) << 8 | std::uint32_t(p[2]) << 16 | std::uint32_t(p[3]) << 24;
 }
 
-// tinygltf reads JSON values recursively: deeper nesting than any glTF needs is refused first
-bool NestingWithin(std::string_view json, int limit) {
-  int depth = 0;
-  bool in_string = false, escaped = false;
-  for (char c : json) {
-    if (in_string) {
-      if (escaped) {
-        escaped = false;
-      } else if (c == '\\') {
-        escaped = true;
-      } else if (c == '"') {
-        in_string = false;
-      }
-    } else if (c == '"') {
-      in_string = true;
-    } else if (c == '[' || c == '{') {
-      if (++depth > limit) return false;
-    } else if (c == ']' || c == '}') {
-      --depth;
+// The buffers' byteLengths, checked before tinygltf allocates them (it reads an external buffer
+// whole and copies the BIN chunk once per buffer that names it): together at most
+// kMaxGltfBufferBytes. Long strings (data URIs) are dropped while parsing, so that this costs
+// little memory; JSON errors are left to tinygltf.
+Status CheckBuffers(std::string_view json, const std::string& source) {
+  const auto keep = [](int, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+    return !(event == nlohmann::json::parse_event_t::value && parsed.is_string() && parsed.get_ref<const std::string&>().size() > 256);
+  };
+  const nlohmann::json j = nlohmann::json::parse(json.begin(), json.end(), keep, /*allow_exceptions=*/false);
+  if (!j.is_object()) return Status::Ok();
+  const auto buffers = j.find("buffers");
+  if (buffers == j.end() || !buffers->is_array()) return Status::Ok();
+  double total = 0.0;
+  for (std::size_t i = 0; i < buffers->size(); ++i) {
+    const nlohmann::json& buffer = (*buffers)[i];
+    if (!buffer.is_object()) continue;
+    const auto length = buffer.find("byteLength");
+    if (length == buffer.end() || !length->is_number()) continue;
+    const double bytes = length->get<double>();
+    if (!(bytes >= 0.0)) continue;
+    total += bytes;
+    if (total > double(kMaxGltfBufferBytes)) {
+      return MakeError(ErrorCode::kLimit,
+                       source + ": buffers[" + std::to_string(i) + "].byteLength: " + length->dump() + " bytes makes " +
+                           (i == 0 ? std::string("the buffer") : "buffers 0 to " + std::to_string(i)) + " " +
+                           ByteCount(std::uint64_t(std::min(total, 1e18))) + ", more than the " +
+                           ByteCount(kMaxGltfBufferBytes) + " imhap reads for a glTF file (its limit)");
     }
   }
-  return true;
+  return Status::Ok();
 }
-
-constexpr int kMaxJsonDepth = 64;
 
 Expected<tinygltf::Model> LoadModel(std::string_view bytes, const std::string& source) {
   auto fail = [&](const std::string& what) { return MakeError(ErrorCode::kParse, source + ": " + what); };
@@ -530,11 +551,15 @@ Expected<tinygltf::Model> LoadModel(std::string_view bytes, const std::string& s
     json = bytes.substr(20, json_length);
     glb_length = length;
   }
-  if (!NestingWithin(json, kMaxJsonDepth)) return fail("JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
+  // tinygltf reads JSON values recursively: nesting, members and values are checked first (the
+  // position is in the JSON chunk of a .glb), then the buffers' sizes
+  if (Status limits = CheckJsonLimits(json, glb ? source + " (JSON chunk)" : source); !limits) return limits.error();
+  if (Status buffers = CheckBuffers(json, source); !buffers) return buffers.error();
   tinygltf::Model model;
   tinygltf::TinyGLTF gltf;
   gltf.SetImageLoader(&KeepImageBytes, nullptr);
-  gltf.SetFsCallbacks({&RegularFileExists, &SamePath, &ReadRegularFile, &RefuseToWrite, nullptr});
+  ExternalBudget budget;
+  gltf.SetFsCallbacks({&RegularFileExists, &SamePath, &ReadRegularFile, &RefuseToWrite, &budget});
   std::string err, warn;
   const std::string base_dir = std::filesystem::path(source).parent_path().string();
   bool ok = false;

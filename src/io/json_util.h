@@ -15,13 +15,21 @@
 #include "imhap/core/types.h"
 #include "imhap/io/atomic_file.h"
 #include "imhap/io/body_json.h"
+#include "imhap/io/limits.h"
 
 namespace imhap::detail {
 
 using Json = nlohmann::ordered_json;
 
 // parses text, turning a syntax error into "source: line L, column C: reason"
+// after checking it against imhap's JSON limits (size, nesting, members, values: see
+// imhap/io/limits.h), so that no text can exhaust the stack, the memory or the time
 inline Expected<Json> ParseJson(std::string_view text, const std::string& source) {
+  if (text.size() > kMaxJsonFileBytes) {
+    return MakeError(ErrorCode::kLimit, source + ": " + ByteCount(text.size()) + " of JSON, more than the " +
+                                            ByteCount(kMaxJsonFileBytes) + " imhap reads");
+  }
+  if (Status limits = CheckJsonLimits(text, source); !limits) return limits.error();
   try {
     return Json::parse(text.begin(), text.end());
   } catch (const nlohmann::json::parse_error& e) {

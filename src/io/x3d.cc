@@ -11,6 +11,7 @@
 // and for humanoid_root (whose parent is the world): rotation = world orientation * O_root^-1,
 // translation = world position - c_root.
 #include "imhap/io/x3d.h"
+#include "imhap/io/limits.h"
 
 #include <pugixml.hpp>
 
@@ -485,15 +486,20 @@ struct FileJoint {
   Quat rotation = Quat::Identity();
 };
 
+// an interpolator's keys and values, read once however many ROUTEs share it
+struct Samples {
+  std::vector<double> keys;
+  std::vector<Quat> rotations;
+  std::vector<Vec3> translations;
+};
+
 // one interpolator routed to a joint's (or the humanoid's) rotation or translation
 struct Track {
   pugi::xml_node interpolator;
   int joint = -1;  // -1: the humanoid
   bool rotation = false;
   pugi::xml_node clock;
-  std::vector<double> keys;
-  std::vector<Quat> rotations;
-  std::vector<Vec3> translations;
+  const Samples* samples = nullptr;  // in Reader::samples_, shared by the tracks of one interpolator
 };
 
 class Reader {
@@ -667,6 +673,7 @@ class Reader {
   std::vector<FileJoint> joints_;
   std::vector<Track> tracks_;
   std::unordered_map<std::string, int> joint_by_def_;
+  std::unordered_map<const void*, Samples> samples_;  // by interpolator node
   std::optional<double> metadata_fps_;
 };
 
@@ -734,9 +741,15 @@ bool Reader::ReadTracks(pugi::xml_node humanoid_node) {
   // translation from an interpolator are tracks
   std::vector<pugi::xml_node> routes;
   ForEachElement(doc_, [&](pugi::xml_node node) {
-    if (std::string_view(node.name()) == "ROUTE") routes.push_back(node);
+    if (std::string_view(node.name()) == "ROUTE") {
+      if (routes.size() >= kMaxX3dRoutes) {
+        return FailField(node, "fromNode", "more than " + std::to_string(kMaxX3dRoutes) + " ROUTEs (imhap's limit)");
+      }
+      routes.push_back(node);
+    }
     return true;
   });
+  if (error_) return false;
   std::map<std::string, pugi::xml_node> clock_of;  // interpolator DEF -> TimeSensor
   std::set<std::pair<int, bool>> driven_fields;    // (joint, rotation) with a track
   for (pugi::xml_node route : routes) {
@@ -796,32 +809,43 @@ bool Reader::ReadTracks(pugi::xml_node humanoid_node) {
   }
   tracks_.erase(std::remove_if(tracks_.begin(), tracks_.end(), [&](const Track& t) { return !clock || t.clock != clock; }),
                 tracks_.end());
-  // the interpolators' keys and values
+  // the interpolators' keys and values, each interpolator read once (one interpolator routed to
+  // many joints is one copy and one parse), all of them together at most kMaxX3dKeys keys
+  std::size_t total_keys = 0;
   for (Track& t : tracks_) {
     const pugi::xml_node node = t.interpolator;
-    if (!Numbers(node, "key", &t.keys)) return false;
-    if (t.keys.empty()) return FailField(node, "key", "no keys");
-    for (std::size_t i = 1; i < t.keys.size(); ++i) {
-      if (t.keys[i] < t.keys[i - 1]) {
-        return FailField(node, "key", "key " + std::to_string(i + 1) + " (" + NumberText(t.keys[i]) + ") is before key " +
-                                          std::to_string(i) + " (" + NumberText(t.keys[i - 1]) + ")");
+    const auto [it, added] = samples_.try_emplace(node.internal_object());
+    t.samples = &it->second;
+    if (!added) continue;
+    Samples& s = it->second;
+    if (!Numbers(node, "key", &s.keys)) return false;
+    if (s.keys.empty()) return FailField(node, "key", "no keys");
+    total_keys += s.keys.size();
+    if (total_keys > kMaxX3dKeys) {
+      return FailField(node, "key", "the interpolators have more than " + std::to_string(kMaxX3dKeys) +
+                                        " keys together (imhap's limit)");
+    }
+    for (std::size_t i = 1; i < s.keys.size(); ++i) {
+      if (s.keys[i] < s.keys[i - 1]) {
+        return FailField(node, "key", "key " + std::to_string(i + 1) + " (" + NumberText(s.keys[i]) + ") is before key " +
+                                          std::to_string(i) + " (" + NumberText(s.keys[i - 1]) + ")");
       }
     }
     std::vector<double> values;
     if (!Numbers(node, "keyValue", &values)) return false;
     const std::size_t width = t.rotation ? 4 : 3;
-    if (values.size() != width * t.keys.size()) {
-      return FailField(node, "keyValue", std::to_string(values.size()) + " numbers for " + std::to_string(t.keys.size()) +
-                                             " keys (expected " + std::to_string(width * t.keys.size()) + ": " +
+    if (values.size() != width * s.keys.size()) {
+      return FailField(node, "keyValue", std::to_string(values.size()) + " numbers for " + std::to_string(s.keys.size()) +
+                                             " keys (expected " + std::to_string(width * s.keys.size()) + ": " +
                                              (t.rotation ? "4 per rotation)" : "3 per position)"));
     }
-    for (std::size_t k = 0; k < t.keys.size(); ++k) {
+    for (std::size_t k = 0; k < s.keys.size(); ++k) {
       if (t.rotation) {
         Quat q;
         if (!RotationOf(node, "keyValue", &values[4 * k], &q)) return false;
-        t.rotations.push_back(q);
+        s.rotations.push_back(q);
       } else {
-        t.translations.emplace_back(values[3 * k], values[3 * k + 1], values[3 * k + 2]);
+        s.translations.emplace_back(values[3 * k], values[3 * k + 1], values[3 * k + 2]);
       }
     }
   }
@@ -917,7 +941,7 @@ bool Reader::ReadMetadata(pugi::xml_node humanoid, Export* ex) {
 }
 
 // a track's value at `fraction`: clamped at the ends, linear (spherical for rotations) between keys
-Quat SampleRotation(const Track& t, double fraction) {
+Quat SampleRotation(const Samples& t, double fraction) {
   const auto upper = std::upper_bound(t.keys.begin(), t.keys.end(), fraction);
   if (upper == t.keys.begin()) return t.rotations.front();
   if (upper == t.keys.end()) return t.rotations.back();
@@ -927,7 +951,7 @@ Quat SampleRotation(const Track& t, double fraction) {
   return t.rotations[k - 1].slerp(s, t.rotations[k]).normalized();
 }
 
-Vec3 SampleTranslation(const Track& t, double fraction) {
+Vec3 SampleTranslation(const Samples& t, double fraction) {
   const auto upper = std::upper_bound(t.keys.begin(), t.keys.end(), fraction);
   if (upper == t.keys.begin()) return t.translations.front();
   if (upper == t.keys.end()) return t.translations.back();
@@ -938,6 +962,7 @@ Vec3 SampleTranslation(const Track& t, double fraction) {
 }
 
 Expected<Export> Reader::Read() {
+  if (Status limits = CheckXmlLimits(text_, source_); !limits) return limits.error();  // before pugixml's DOM
   const pugi::xml_parse_result parsed = doc_.load_buffer(text_.data(), text_.size(), pugi::parse_default, pugi::encoding_utf8);
   if (!parsed) return MakeError(ErrorCode::kParse, Where(parsed.offset) + ": XML: " + parsed.description());
   // DEF names, each once
@@ -1039,7 +1064,7 @@ Expected<Export> Reader::Read() {
       fps = *metadata_fps_;
     } else {
       // evenly spaced keys from 0 to 1 are frames
-      const std::vector<double>& keys = tracks_.front().keys;
+      const std::vector<double>& keys = tracks_.front().samples->keys;
       bool even = keys.size() >= 2;
       for (std::size_t k = 0; even && k < keys.size(); ++k) even = std::abs(keys[k] - double(k) / (keys.size() - 1)) < 1e-6;
       const double spaced = even ? (keys.size() - 1) / cycle : 0.0;
@@ -1075,14 +1100,14 @@ Expected<Export> Reader::Read() {
     for (const Track& t : tracks_) {
       if (t.joint < 0) {
         if (t.rotation) {
-          humanoid_now.rotation = SampleRotation(t, fraction);
+          humanoid_now.rotation = SampleRotation(*t.samples, fraction);
         } else {
-          humanoid_now.translation = SampleTranslation(t, fraction);
+          humanoid_now.translation = SampleTranslation(*t.samples, fraction);
         }
       } else if (t.rotation) {
-        rotation[t.joint] = SampleRotation(t, fraction);
+        rotation[t.joint] = SampleRotation(*t.samples, fraction);
       } else {
-        translation[t.joint] = SampleTranslation(t, fraction);
+        translation[t.joint] = SampleTranslation(*t.samples, fraction);
       }
     }
     const Rigid placed =

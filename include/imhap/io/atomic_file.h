@@ -9,7 +9,8 @@
 
 namespace imhap {
 
-// Reads a whole file; the error names the path and the system's reason.
+// Reads a whole regular file of at most kMaxJsonFileBytes (imhap/io/limits.h: the other limits,
+// and ReadFile with a limit); the error names the path and the system's reason.
 Expected<std::string> ReadFile(const std::string& path);
 
 // Writes `content` to `path` through a temporary file in the same folder and a rename.
