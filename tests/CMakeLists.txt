@@ -35,6 +35,7 @@ imhap_test(rig_tests io/rig_test.cc io/clip_file_test.cc)
 foreach(format gltf fbx fbx_read collada x3d)
   include(${CMAKE_CURRENT_SOURCE_DIR}/${format}.cmake)
 endforeach()
+include(${CMAKE_CURRENT_SOURCE_DIR}/limits.cmake)
 
 imhap_test(cli_tests cli/cli_test.cc)
 target_compile_definitions(cli_tests PRIVATE IMHAP_CLI="$<TARGET_FILE:imhap>"

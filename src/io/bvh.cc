@@ -204,7 +204,7 @@ Expected<BvhMotion> ParseBvh(std::string_view text, const std::string& source) {
         motion.channel_count += int(n);
       }
       if (motion.joints.size() >= kMaxBvhJoints) {
-        return fail("more than " + std::to_string(kMaxBvhJoints) + " joints and End Sites (imhap's limit)");
+        return MakeError(ErrorCode::kLimit, source + ":" + std::to_string(tokens.line()) + ": " +"more than " + std::to_string(kMaxBvhJoints) + " joints and End Sites (imhap's limit)");
       }
       motion.joints.push_back(joint);
       stack.push_back(int(motion.joints.size()) - 1);
@@ -236,12 +236,15 @@ Expected<BvhMotion> ParseBvh(std::string_view text, const std::string& source) {
   }
   // imhap's limits: a frame count (a file without channels holds no bytes per frame) and the
   // values of all frames together
+  auto limit = [&](const std::string& what) {
+    return MakeError(ErrorCode::kLimit, source + ":" + std::to_string(tokens.line()) + ": " + what);
+  };
   if (frames > double(kMaxBvhFrames)) {
-    return fail("Frames: " + std::to_string(std::llround(frames)) + " is more than the " + std::to_string(kMaxBvhFrames) +
+    return limit("Frames: " + std::to_string(std::llround(frames)) + " is more than the " + std::to_string(kMaxBvhFrames) +
                 " frames imhap reads");
   }
   if (frames * motion.channel_count > double(kMaxBvhValues)) {
-    return fail("Frames: " + std::to_string(std::llround(frames)) + " of " + std::to_string(motion.channel_count) +
+    return limit("Frames: " + std::to_string(std::llround(frames)) + " of " + std::to_string(motion.channel_count) +
                 " channels is more than the " + std::to_string(kMaxBvhValues) + " values imhap reads");
   }
   motion.frames.resize(std::size_t(frames));

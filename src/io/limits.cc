@@ -19,7 +19,7 @@ std::string ByteCount(std::uint64_t bytes) {
   if (bytes < kKiB) return std::to_string(bytes) + (bytes == 1 ? " byte" : " bytes");
   if (bytes % kGiB == 0) return std::to_string(bytes / kGiB) + " GiB";
   if (bytes % kMiB == 0) return std::to_string(bytes / kMiB) + " MiB";
-  if (bytes % kKiB == 0) return std::to_string(bytes / kKiB) + " KiB";
+  if (bytes < kMiB && bytes % kKiB == 0) return std::to_string(bytes / kKiB) + " KiB";
   char shown[32];
   if (bytes >= kGiB) {
     std::snprintf(shown, sizeof shown, "%.1f GiB", double(bytes) / double(kGiB));
