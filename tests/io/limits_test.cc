@@ -82,11 +82,14 @@ std::string Repeat(std::string_view s, std::size_t n) {
 
 // --- JSON: nesting, members, values, size (item 9) ----------------------------------------------
 
-// 150 000 levels (300 KB) crashed every JSON entry point with a stack overflow
-const std::string kDeep = Repeat("[", 150000) + Repeat("]", 150000);
+// 150 000 levels of objects (750 KB) crashed every JSON entry point with a stack overflow
+// (ordered_json copies nested members recursively); arrays as deep are refused the same way
+const std::string kDeep = Repeat("{\"a\":", 150000) + "1" + Repeat("}", 150000);
+const std::string kDeepArrays = Repeat("[", 150000) + Repeat("]", 150000);
 
 TEST(JsonLimits, DeepNestingIsRefusedAtItsPositionByEveryEntryPoint) {
-  const std::string where = "line 1, column 65: arrays and objects nested deeper than 64 levels";
+  // the 65th '{' is at column 1 + 5 * 64
+  const std::string where = "line 1, column 321: arrays and objects nested deeper than 64 levels";
   auto clip = ClipFromJson(kDeep, "deep.json");
   EXPECT_MESSAGE(clip, "deep.json: " + where);
   EXPECT_EQ(clip.error().code, ErrorCode::kLimit);
@@ -99,6 +102,8 @@ TEST(JsonLimits, DeepNestingIsRefusedAtItsPositionByEveryEntryPoint) {
   // the JSON of a glTF file (tinygltf reads it recursively)
   auto gltf = ReadGltfCharacter(kDeep, "deep.gltf");
   EXPECT_MESSAGE(gltf, "deep.gltf: " + where);
+  auto arrays = ClipFromJson(kDeepArrays, "arrays.json");
+  EXPECT_MESSAGE(arrays, "arrays.json: line 1, column 65: arrays and objects nested deeper than 64 levels");
 }
 
 TEST(JsonLimits, DeepNestingInsideAValidDocumentNamesItsLineAndColumn) {
@@ -203,7 +208,7 @@ TEST(JsonLimits, MappingFilesAreHeldToTheSameLimits) {
   CharacterReadOptions options;
   options.mapping_file = dir.Write("mapping.json", "{\"joints\": " + kDeep + "}");
   auto scan = ScanCharacter(bvh, options);
-  EXPECT_MESSAGE(scan, "mapping.json: line 1, column 75: arrays and objects nested deeper than 64 levels");
+  EXPECT_MESSAGE(scan, "mapping.json: line 1, column 327: arrays and objects nested deeper than 64 levels");
 }
 
 // --- BVH (item 12) -------------------------------------------------------------------------------
