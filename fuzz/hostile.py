@@ -156,6 +156,9 @@ def seeds(large):
         add(target, "hostile-deep-arrays.json", deep(depth))
         add(target, "hostile-deep-objects.json", '{"format":' + deep(depth // 5, '{"a":', "}").replace('{"a":}', '{"a":1}') + "}")
         add(target, "hostile-many-keys.json", many_keys(40000 if large else 5000))
+    for target in ("sequence_json", "scene_json"):
+        # a body object as deep: the reader wrote it out again recursively (SIGSEGV before)
+        add(target, "hostile-deep-body.json", '{"body": ' + deep(depth // 5, '{"a":', "}").replace('{"a":}', '{"a":1}') + "}")
     add("scene_json", "hostile-walled-in-small.json", walled_in_scene(12))
     add("scene_json", "hostile-walled-in.json", walled_in_scene(3000 if large else 600))
     add("clip_json", "hostile-many-values.json", "[" + "0," * 60000 + "0]")  # 8 000 001 would be 16 MB

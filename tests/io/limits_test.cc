@@ -102,6 +102,14 @@ TEST(JsonLimits, DeepNestingIsRefusedAtItsPositionByEveryEntryPoint) {
   // the JSON of a glTF file (tinygltf reads it recursively)
   auto gltf = ReadGltfCharacter(kDeep, "deep.gltf");
   EXPECT_MESSAGE(gltf, "deep.gltf: " + where);
+  // the shape that crashed (SIGSEGV): a body object in a sequence or a scene, which the reader
+  // wrote out again recursively
+  const std::string body_field = "{\"body\": " + kDeep + "}";
+  const std::string body_where = "line 1, column " + std::to_string(10 + 5 * 63) + ": arrays and objects nested deeper";
+  auto sequence_body = SequenceFromJson(body_field, "body.json", ".");
+  EXPECT_MESSAGE(sequence_body, "body.json: " + body_where);
+  auto scene_body = SceneFromJson(body_field, "body.json", ".");
+  EXPECT_MESSAGE(scene_body, "body.json: " + body_where);
   auto arrays = ClipFromJson(kDeepArrays, "arrays.json");
   EXPECT_MESSAGE(arrays, "arrays.json: line 1, column 65: arrays and objects nested deeper than 64 levels");
 }
