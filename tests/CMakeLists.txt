@@ -40,6 +40,7 @@ imhap_test(cli_tests cli/cli_test.cc)
 target_compile_definitions(cli_tests PRIVATE IMHAP_CLI="$<TARGET_FILE:imhap>"
                                              IMHAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cli_tests imhap)
+include(${CMAKE_CURRENT_SOURCE_DIR}/cli.cmake)
 
 # every public header compiles on its own
 file(GLOB_RECURSE public_headers RELATIVE ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/include/imhap/*.h)

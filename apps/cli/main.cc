@@ -3,7 +3,7 @@
 //
 // Exit codes: 0 success, 1 a quality check failed (imhap check), 2 bad input or a failed write.
 
-#include <cerrno>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -47,9 +47,91 @@ using namespace imhap;
 constexpr int kExitCheckFailed = 1;
 constexpr int kExitBadInput = 2;
 
+// The budgets (docs/cli.md#budgets): the most frames one clip may have unless --max-frames says
+// otherwise, and the largest JSON clip check and render read. 40 000 frames hold every motion
+// over its whole parameter ranges at 60 fps (a 200-step walk at 20 steps/min is 36 150) and
+// make a JSON clip of about 89 MB, which check reads back within the clip budget; with every
+// output format at once a run stays under about 350 MB, and check of a clip at the clip budget
+// under about 600 MB and 5 s (figures measured in docs/cli.md).
+constexpr std::int64_t kDefaultMaxFrames = 40000;
+constexpr std::int64_t kMostMaxFrames = 1000000;
+constexpr std::uintmax_t kMaxClipBytes = 96u << 20;
+
 int Fail(const std::string& message) {
   std::fprintf(stderr, "imhap: error: %s\n", message.c_str());
   return kExitBadInput;
+}
+
+// an error, with the way round a budget when it is one
+int Fail(const Error& error) {
+  if (error.code == ErrorCode::kLimit && error.message.find("budget of") != std::string::npos &&
+      error.message.find("frames") != std::string::npos) {
+    return Fail(error.message + " (or raise the budget with --max-frames N, docs/cli.md#budgets)");
+  }
+  return Fail(error.message);
+}
+
+// A JSON clip to read (check, render): a regular file of at most kMaxClipBytes, so that reading
+// it stays within the memory budget
+Expected<std::string> ReadClipFile(const std::string& path) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (!ec && std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
+    return MakeError(ErrorCode::kIo, path + ": is not a regular file");
+  }
+  if (!ec && std::filesystem::is_regular_file(status)) {
+    const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
+    if (!ec && bytes > kMaxClipBytes) {
+      return MakeError(ErrorCode::kLimit, path + ": " + std::to_string(bytes) + " bytes is over the budget of " +
+                                              std::to_string(kMaxClipBytes) + " bytes (96 MiB) for a JSON clip " +
+                                              "(docs/cli.md#budgets); check a shorter clip or one at a lower fps");
+    }
+  }
+  return ReadFile(path);
+}
+
+// Strict numbers for every numeric option: decimal digits only, the whole value (CLI11 alone
+// takes "0x10", " 5" and clamps "99999999999999999999"); the message shows the value as given.
+void RequireDecimalNumbers(CLI::App* app) {
+  for (CLI::Option* option : app->get_options()) {
+    const std::string type = option->get_type_name();
+    const std::string name = option->get_name();
+    if (type == "FLOAT") {
+      option->check(CLI::Validator(
+          [name](std::string& value) -> std::string {
+            if (ParseDecimal(value)) return {};
+            return "'" + value + "' is not a decimal number (digits with an optional '-', fraction and exponent, as in 0.45 or 1e-3)";
+          },
+          "", "decimal"));
+    } else if (type == "INT" || type == "UINT") {
+      const bool is_unsigned = type == "UINT";
+      option->check(CLI::Validator(
+          [is_unsigned](std::string& value) -> std::string {
+            bool ok = !value.empty() && value.front() != '+';
+            if (ok && is_unsigned) {
+              std::uint64_t v = 0;
+              const auto [ptr, ec] = std::from_chars(value.data(), value.data() + value.size(), v, 10);
+              ok = ec == std::errc() && ptr == value.data() + value.size();
+            } else if (ok) {
+              ok = ParseWholeNumber(value).has_value();
+            }
+            if (ok) return {};
+            return "'" + value + "' is not a whole number in decimal digits" +
+                   std::string(is_unsigned ? " from 0 to 18446744073709551615" : " from -9223372036854775808 to 9223372036854775807");
+          },
+          "", "whole number"));
+    }
+  }
+  for (CLI::App* sub : app->get_subcommands([](CLI::App*) { return true; })) RequireDecimalNumbers(sub);
+}
+
+// Notes of the gait solvers (walk, squat and rise: legs' lengths, easing weights, heel lift)
+// are for people tuning the generators and print with --verbose; the others (a stand-up's
+// slide, a turn's steps, an adapted default, an inserted motion) always
+bool ShowNote(const std::string& motion, const std::string& note, bool verbose) {
+  if (verbose) return true;
+  if (note.rfind("inserted before", 0) == 0) return true;
+  return motion != "walk" && motion != "squat" && motion != "rise";
 }
 
 bool EndsWith(const std::string& s, std::string_view suffix) {
@@ -89,14 +171,12 @@ Expected<Skeleton> ResolveBody(const BodyOptions& options, const std::vector<Par
   }
   for (const ParamSetting& s : body_settings) {
     const std::string key = s.name.substr(5);  // after "body."
-    char* end = nullptr;
-    errno = 0;
-    const double value = std::strtod(s.value.c_str(), &end);
-    if (s.value.empty() || end != s.value.c_str() + s.value.size() || errno == ERANGE || !std::isfinite(value)) {
+    const std::optional<double> value = ParseDecimal(s.value);
+    if (!value) {
       return MakeError(ErrorCode::kInvalidArgument, s.name + " = '" + s.value + "' is not a number (" +
                                                         (EndsWith(s.name, ".mass") ? "kg" : "m") + ")");
     }
-    Status status = SetBodyValue(&*body, key, value);
+    Status status = SetBodyValue(&*body, key, *value);
     if (!status) return status.error();
   }
   auto skeleton = BuildSkeleton(*body);
@@ -177,13 +257,12 @@ Expected<CharacterReadOptions> ResolveCharacterOptions(const CharacterArgs& args
     else if (u == "mm") options.metres_per_unit = 0.001;
     else if (u == "in") options.metres_per_unit = 0.0254;
     else {
-      char* end = nullptr;
-      const double v = std::strtod(u.c_str(), &end);
-      if (end != u.c_str() + u.size() || !(v > 0.0) || !std::isfinite(v)) {
+      const std::optional<double> v = ParseDecimal(u);
+      if (!v || !(*v > 0.0)) {
         return MakeError(ErrorCode::kInvalidArgument,
                          "--character-units " + u + ": expected m, cm, mm, in or a positive number of metres per unit");
       }
-      options.metres_per_unit = v;
+      options.metres_per_unit = *v;
     }
   }
   if ((!args.mapping.empty() || !args.units.empty()) && args.file.empty()) {
@@ -212,34 +291,24 @@ Expected<ClipWriteOptions> ResolveWriteOptions(const WriteArgs& args) {
   return options;
 }
 
-// serialises everything first, then writes each file to a temporary and renames it; a write that
-// fails takes back the ones before it
-Status WriteFiles(const std::vector<std::pair<std::string, std::string>>& files) {
-  for (std::size_t i = 0; i < files.size(); ++i) {
-    if (Status written = WriteFileAtomically(files[i].first, files[i].second); !written) {
-      for (std::size_t k = 0; k < i; ++k) std::filesystem::remove(files[k].first);
-      return written;
-    }
+// Every write is all or nothing (AtomicFileSet): each file goes to a temporary beside its target
+// as soon as its bytes are made (so only one file's bytes are in memory at a time), and only when
+// all are written are they renamed over their targets; on any failure the temporaries go and the
+// old files stay. A symlinked target is written through; Ctrl-C or SIGTERM removes the temporaries.
+Status StageClips(AtomicFileSet* set, const Clip& clip, const std::vector<std::string>& outputs,
+                  const ClipWriteOptions& options) {
+  for (const std::string& output : outputs) {
+    auto bytes = SerializeClip(clip, *ClipFormatOf(output), options);
+    if (!bytes) return MakeError(bytes.error().code, output + ": " + bytes.error().message);
+    if (Status staged = set->Stage(output, *bytes); !staged) return staged;
   }
   return Status::Ok();
 }
 
 Status WriteClips(const Clip& clip, const std::vector<std::string>& outputs, const ClipWriteOptions& options) {
-  std::vector<std::pair<std::string, std::string>> files;
-  for (const std::string& output : outputs) {
-    auto bytes = SerializeClip(clip, *ClipFormatOf(output), options);
-    if (!bytes) return MakeError(bytes.error().code, output + ": " + bytes.error().message);
-    files.emplace_back(output, std::move(*bytes));
-  }
-  return WriteFiles(files);
-}
-
-Status WriteClip(const Clip& clip, const std::string& path, BvhUnits units) {
-  auto format = ClipFormatOf(path);
-  if (!format) return format.error();
-  ClipWriteOptions options;
-  options.bvh_units = units;
-  return WriteClips(clip, {path}, options);
+  AtomicFileSet set;
+  if (Status staged = StageClips(&set, clip, outputs, options); !staged) return staged;
+  return set.Commit();
 }
 
 // the clip moved onto the character, in every output (JSON: the clip itself, on the measured body)
@@ -247,15 +316,15 @@ Status WriteCharacterClips(const Clip& clip, const Character& character, const s
                            const ClipWriteOptions& options) {
   auto retargeted = RetargetClip(clip, character, options.root_motion);
   if (!retargeted) return retargeted.error();
-  std::vector<std::pair<std::string, std::string>> files;
+  AtomicFileSet set;
   for (const std::string& output : outputs) {
     const ClipFormat format = *ClipFormatOf(output);
     auto bytes = format == ClipFormat::kJson ? Expected<std::string>(ClipToJson(clip))
                                              : SerializeCharacterClip(character, *retargeted, format, options);
     if (!bytes) return MakeError(bytes.error().code, output + ": " + bytes.error().message);
-    files.emplace_back(output, std::move(*bytes));
+    if (Status staged = set.Stage(output, *bytes); !staged) return staged;
   }
-  return WriteFiles(files);
+  return set.Commit();
 }
 
 // --- bodies ---------------------------------------------------------------------------------
@@ -304,10 +373,27 @@ struct GenerateArgs {
   bool body_given = false;
   std::vector<std::string> sets;
   double fps = 60.0;
+  std::int64_t max_frames = kDefaultMaxFrames;
+  bool verbose = false;
   WriteArgs write;
   BodyOptions body;
   CharacterArgs character;
 };
+
+// --max-frames N: [1, kMostMaxFrames]
+Status CheckMaxFrames(std::int64_t max_frames) {
+  if (max_frames < 1 || max_frames > kMostMaxFrames) {
+    return MakeError(ErrorCode::kOutOfRange, "--max-frames " + std::to_string(max_frames) + " is outside [1, " +
+                                                 std::to_string(kMostMaxFrames) + "]");
+  }
+  return Status::Ok();
+}
+
+void AddMaxFramesOption(CLI::App* app, std::int64_t* max_frames) {
+  app->add_option("--max-frames", *max_frames,
+                  "the most frames the clip may have (the budget, docs/cli.md#budgets; at most 1000000)")
+      ->capture_default_str();
+}
 
 int RunGenerate(const GenerateArgs& args) {
   auto write_options = ResolveWriteOptions(args.write);
@@ -320,7 +406,9 @@ int RunGenerate(const GenerateArgs& args) {
   // a sequence file brings its body and frame rate; the command line overrides them
   std::optional<SequenceFile> sequence;
   BodyOptions body = args.body;
+  if (Status budget = CheckMaxFrames(args.max_frames); !budget) return Fail(budget.error());
   GenerateOptions options{args.fps};
+  options.max_frames = args.max_frames;
   if (!args.sequence.empty()) {
     auto file = LoadSequenceFile(args.sequence);
     if (!file) return Fail(file.error().message);
@@ -352,7 +440,7 @@ int RunGenerate(const GenerateArgs& args) {
   auto clip = sequence ? GenerateSequence(*skeleton, sequence->steps, options, sequence->options)
                        : GenerateMotion(args.motion, *skeleton, split->second, options);
   const double micros = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
-  if (!clip) return Fail(clip.error().message);
+  if (!clip) return Fail(clip.error());
   Status written = character ? WriteCharacterClips(*clip, *character, args.write.outputs, *write_options)
                              : WriteClips(*clip, args.write.outputs, *write_options);
   if (!written) return Fail(written.error().message);
@@ -362,7 +450,9 @@ int RunGenerate(const GenerateArgs& args) {
                 clip->frames.size(), clip->duration(), clip->fps, micros);
   }
   for (const MotionRecord& m : clip->motions) {
-    for (const std::string& note : m.notes) std::printf("note: %s: %s\n", m.motion.c_str(), note.c_str());
+    for (const std::string& note : m.notes) {
+      if (ShowNote(m.motion, note, args.verbose)) std::printf("note: %s: %s\n", m.motion.c_str(), note.c_str());
+    }
   }
   return 0;
 }
@@ -433,9 +523,10 @@ int RunCheck(const CheckArgs& args) {
   } else if (args.margin) {
     return Fail("--margin needs --scene (the obstacles to keep it from)");
   }
-  auto text = ReadFile(file);
+  auto text = ReadClipFile(file);
   if (!text) return Fail(text.error().message);
   auto clip = ClipFromJson(*text, file);
+  text = std::string();  // (the text's memory, before the check's)
   if (!clip) return Fail(clip.error().message);
   const QualityReport report = CheckClip(*clip, args.thresholds);
   Json j = ReportJson(file, report, args.thresholds);
@@ -461,11 +552,12 @@ int RunCheck(const CheckArgs& args) {
 // --- plan -----------------------------------------------------------------------------------
 struct PlanArgs {
   std::string scene;
-  std::optional<std::int64_t> random_seed;
+  std::optional<std::uint64_t> random_seed;
   std::string scene_out;
   WriteArgs write;
   std::string plan_out;
   std::optional<double> fps;
+  std::int64_t max_frames = kDefaultMaxFrames;
   BodyOptions body;
   bool body_given = false;
   CharacterArgs character;
@@ -478,6 +570,7 @@ int RunPlan(const PlanArgs& args) {
     return Fail("--plan-out " + args.plan_out + ": the plan is written as JSON (.json)");
   }
   if (args.scene.empty() == !args.random_seed) return Fail("plan takes a scene file or --random SEED (one of them)");
+  if (Status budget = CheckMaxFrames(args.max_frames); !budget) return Fail(budget.error());
   Scene scene;
   if (args.random_seed) {
     scene = MakeRandomScene(RandomSceneOptions{}, std::uint64_t(*args.random_seed));
@@ -517,9 +610,15 @@ int RunPlan(const PlanArgs& args) {
   auto plan = PlanScene(scene, *skeleton);
   const double micros = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
   if (!plan) return Fail(plan.error().message);
+  // the outputs' budget (the planner makes the clip; its writers are held to the frames)
+  if (std::int64_t(plan->clip.frames.size()) > args.max_frames) {
+    return Fail(MakeError(ErrorCode::kLimit, scene.source + ": the planned clip has " + std::to_string(plan->clip.frames.size()) +
+                                                 " frames, over the budget of " + std::to_string(args.max_frames) +
+                                                 " frames; plan at a lower --fps"));
+  }
   // nothing is written unless the whole plan worked, and a write that fails takes back the ones
   // before it (each file is written to a temporary and renamed)
-  std::vector<std::pair<std::string, std::string>> files;
+  AtomicFileSet files;
   std::optional<Export> retargeted;
   if (character) {
     auto moved = RetargetClip(plan->clip, *character, write_options->root_motion);
@@ -532,11 +631,15 @@ int RunPlan(const PlanArgs& args) {
                      ? SerializeCharacterClip(*character, *retargeted, format, *write_options)
                      : SerializeClip(plan->clip, format, *write_options);
     if (!bytes) return Fail(output + ": " + bytes.error().message);
-    files.emplace_back(output, std::move(*bytes));
+    if (Status staged = files.Stage(output, *bytes); !staged) return Fail(staged.error().message);
   }
-  if (!args.plan_out.empty()) files.emplace_back(args.plan_out, PlanToJson(*plan, scene.source));
-  if (!args.scene_out.empty()) files.emplace_back(args.scene_out, SceneToJson(scene));
-  if (Status written = WriteFiles(files); !written) return Fail(written.error().message);
+  if (!args.plan_out.empty()) {
+    if (Status staged = files.Stage(args.plan_out, PlanToJson(*plan, scene.source)); !staged) return Fail(staged.error().message);
+  }
+  if (!args.scene_out.empty()) {
+    if (Status staged = files.Stage(args.scene_out, SceneToJson(scene)); !staged) return Fail(staged.error().message);
+  }
+  if (Status written = files.Commit(); !written) return Fail(written.error().message);
   std::printf("planned %s: %zu motions, %zu frames, %.3f s at %g fps, path %.2f m, planned and generated in %.0f us\n",
               scene.source.c_str(), plan->motions.size(), plan->clip.frames.size(), plan->clip.duration(), plan->clip.fps,
               plan->path_length, micros);
@@ -614,6 +717,7 @@ struct RenderArgs {
   RenderOptions options;
   std::string frames;  // "0,30,60"
   bool no_labels = false;
+  std::int64_t max_frames = kDefaultMaxFrames;
 };
 
 // what to draw: a JSON clip, or a sequence file (generated) or a scene file (planned) by their
@@ -623,8 +727,8 @@ struct RenderInput {
   std::optional<Scene> scene;
 };
 
-Expected<RenderInput> LoadRenderInput(const std::string& path, const std::string& scene_path) {
-  auto text = ReadFile(path);
+Expected<RenderInput> LoadRenderInput(const std::string& path, const std::string& scene_path, std::int64_t max_frames) {
+  auto text = ReadClipFile(path);
   if (!text) return text.error();
   RenderInput in;
   const bool is_clip = text->find("\"imhap-clip\"") != std::string::npos;
@@ -650,7 +754,9 @@ Expected<RenderInput> LoadRenderInput(const std::string& path, const std::string
     }
     auto skeleton = ResolveBody(BodyOptions{sequence->body, std::nullopt, std::nullopt}, {}, sequence->inline_body);
     if (!skeleton) return skeleton.error();
-    auto clip = GenerateSequence(*skeleton, sequence->steps, GenerateOptions{sequence->fps.value_or(60.0)}, sequence->options);
+    GenerateOptions options{sequence->fps.value_or(60.0)};
+    options.max_frames = max_frames;
+    auto clip = GenerateSequence(*skeleton, sequence->steps, options, sequence->options);
     if (!clip) return clip.error();
     in.clip = std::move(*clip);
   }
@@ -671,12 +777,11 @@ int RunRender(RenderArgs args) {
     std::string item;
     std::istringstream list(args.frames);
     while (std::getline(list, item, ',')) {
-      char* end = nullptr;
-      const long v = std::strtol(item.c_str(), &end, 10);
-      if (item.empty() || end != item.c_str() + item.size()) {
-        return Fail("--frames " + args.frames + ": expected frame numbers separated by commas");
+      const std::optional<std::int64_t> v = ParseWholeNumber(item);
+      if (!v || *v < 0 || *v > std::numeric_limits<int>::max()) {
+        return Fail("--frames " + args.frames + ": expected frame numbers (0 or more, decimal digits) separated by commas");
       }
-      args.options.frames.push_back(int(v));
+      args.options.frames.push_back(int(*v));
     }
   }
   std::vector<RenderFormat> formats;
@@ -685,18 +790,19 @@ int RunRender(RenderArgs args) {
     if (!format) return Fail(format.error().message);
     formats.push_back(*format);
   }
-  auto input = LoadRenderInput(args.input, args.scene);
-  if (!input) return Fail(input.error().message);
+  if (Status budget = CheckMaxFrames(args.max_frames); !budget) return Fail(budget.error());
+  auto input = LoadRenderInput(args.input, args.scene, args.max_frames);
+  if (!input) return Fail(input.error());
   if (input->scene) args.options.scene = &*input->scene;
-  std::vector<std::pair<std::string, std::string>> files;
+  AtomicFileSet files;
   for (std::size_t i = 0; i < args.outputs.size(); ++i) {
     RenderOptions options = args.options;
     options.format = formats[i];
     auto bytes = RenderClip(input->clip, options);
     if (!bytes) return Fail(args.outputs[i] + ": " + bytes.error().message);
-    files.emplace_back(args.outputs[i], std::move(*bytes));
+    if (Status staged = files.Stage(args.outputs[i], *bytes); !staged) return Fail(staged.error().message);
   }
-  if (Status written = WriteFiles(files); !written) return Fail(written.error().message);
+  if (Status written = files.Commit(); !written) return Fail(written.error().message);
   for (const std::string& output : args.outputs) {
     std::printf("wrote %s: %s view of %zu frames\n", output.c_str(), args.view.c_str(), input->clip.frames.size());
   }
@@ -744,33 +850,32 @@ int RunDemo(const std::string& folder, double fps, const BodyOptions& body) {
   std::error_code ec;
   std::filesystem::create_directories(folder, ec);
   if (ec) return Fail(folder + ": cannot create the folder (" + ec.message() + ")");
+  // every file of the demo is written, or none (one AtomicFileSet)
+  AtomicFileSet files;
   std::string written;
   for (std::size_t i = 0; i <= parts->size(); ++i) {
     const Clip& clip = i < parts->size() ? (*parts)[i] : demo;
     const std::string stem = i < parts->size() ? clip.motions.front().motion : "demo";
     written += (written.empty() ? "" : ",") + stem;
-    for (const char* ext : {".bvh", ".json"}) {
-      if (Status s = WriteClip(clip, (std::filesystem::path(folder) / (stem + ext)).string(), BvhUnits::kCentimetres); !s) {
-        return Fail(s.error().message);
-      }
-    }
+    std::vector<std::string> outputs;
+    for (const char* ext : {".bvh", ".json"}) outputs.push_back((std::filesystem::path(folder) / (stem + ext)).string());
+    if (Status s = StageClips(&files, clip, outputs, ClipWriteOptions{}); !s) return Fail(s.error().message);
   }
   // the whole sequence also for Blender, Maya, game engines and X3D browsers
   std::vector<std::string> exports;
   for (const char* ext : {".glb", ".fbx", ".dae", ".x3d"}) exports.push_back((std::filesystem::path(folder) / ("demo" + std::string(ext))).string());
-  if (Status s = WriteClips(demo, exports, ClipWriteOptions{}); !s) return Fail(s.error().message);
+  if (Status s = StageClips(&files, demo, exports, ClipWriteOptions{}); !s) return Fail(s.error().message);
   // and its pictures: the side view at the keyframes (the paper's Fig. 4-9 style), a film strip,
   // the top view and the joint-angle and CoM curves
-  std::vector<std::pair<std::string, std::string>> pictures;
   for (RenderView view : {RenderView::kSide, RenderView::kStrip, RenderView::kTop, RenderView::kCurves}) {
     RenderOptions options;
     options.view = view;
     auto png = RenderClip(demo, options);
     if (!png) return Fail(png.error().message);
-    pictures.emplace_back((std::filesystem::path(folder) / ("demo_" + std::string(RenderViewName(view)) + ".png")).string(),
-                          std::move(*png));
+    const std::string path = (std::filesystem::path(folder) / ("demo_" + std::string(RenderViewName(view)) + ".png")).string();
+    if (Status s = files.Stage(path, *png); !s) return Fail(s.error().message);
   }
-  if (Status s = WriteFiles(pictures); !s) return Fail(s.error().message);
+  if (Status s = files.Commit(); !s) return Fail(s.error().message);
   const QualityReport report = CheckClip(demo);
   std::printf("%-12s %7zu %7.3f s   (%5.2f, %5.2f) %9.0f us   (all five as one sequence)\n", "demo", demo.frames.size(),
               demo.duration(), demo.motions.back().end_position.x(), demo.motions.back().end_position.z(), micros);
@@ -820,6 +925,8 @@ int Run(int argc, char** argv) {
   generate->add_option("--set", gen.sets, "parameter=value, or body.<segment>.length|mass=value (repeatable)");
   AddWriteOptions(generate, &gen.write, true);
   generate->add_option("--fps", gen.fps, "frames per second")->capture_default_str();
+  AddMaxFramesOption(generate, &gen.max_frames);
+  generate->add_flag("--verbose", gen.verbose, "also print the walk's and squat's solver notes");
   AddBodyOptions(generate, &gen.body);
   AddCharacterOptions(generate, &gen.character);
 
@@ -842,13 +949,13 @@ int Run(int argc, char** argv) {
   PlanArgs plan_args;
   CLI::App* plan = app.add_subcommand("plan", "plan a route through a scene and generate its motions");
   plan->add_option("scene", plan_args.scene, "scene file (.json, docs/scenes.md)");
-  plan->add_option("--random", plan_args.random_seed, "plan through a seeded random room instead (20 m x 6 m, boxes and ducts)")
-      ->check([](const std::string& value) { return value.rfind('-', 0) == 0 ? std::string("a seed is 0 or more") : std::string(); });
+  plan->add_option("--random", plan_args.random_seed, "plan through a seeded random room instead (20 m x 6 m, boxes and ducts)");
   plan->add_option("--scene-out", plan_args.scene_out, "write the scene planned through as JSON (with --random: to keep it)");
   AddWriteOptions(plan, &plan_args.write, false);
   AddCharacterOptions(plan, &plan_args.character);
   plan->add_option("--plan-out", plan_args.plan_out, "write the plan (motions, frames, places, reasons) as JSON");
   plan->add_option("--fps", plan_args.fps, "frames per second (default: the scene's)");
+  AddMaxFramesOption(plan, &plan_args.max_frames);
   AddBodyOptions(plan, &plan_args.body);
 
   ServeOptions serve_options;
@@ -878,6 +985,7 @@ int Run(int argc, char** argv) {
   render->add_option("--scene", render_args.scene, "a scene file whose obstacles and chairs to draw");
   render->add_option("--background", render_args.options.background, "#rrggbb or none")->capture_default_str();
   render->add_flag("--no-labels", render_args.no_labels, "figures only: no titles, labels or legend");
+  AddMaxFramesOption(render, &render_args.max_frames);
 
   std::string inspect_file;
   bool inspect_json = false;
@@ -896,6 +1004,7 @@ int Run(int argc, char** argv) {
   demo->add_option("--fps", demo_fps, "frames per second")->capture_default_str();
   AddBodyOptions(demo, &demo_body);
 
+  RequireDecimalNumbers(&app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -105,6 +105,9 @@ Expected<Clip> Generate(const Skeleton& skeleton, const CrouchWalkParams& p, con
   clip.skeleton = skeleton;
   int total = 0;
   for (const Step& s : steps) total += s.frames;
+  if (Status budget = CheckFrameBudget("crouch-walk", total + 1, options, "fewer steps, a higher cadence"); !budget) {
+    return budget.error();
+  }
   clip.frames.reserve(total + 1);
   MotionRecord record;
   record.motion = "crouch-walk";

@@ -1,6 +1,8 @@
 #include "imhap/motion/motion.h"
 
+#include <algorithm>
 #include <cmath>
+#include <memory>
 #include <string>
 
 #include "imhap/core/format.h"
@@ -46,10 +48,10 @@ const MotionInfo kMotions[] = {
     {"stand-up", "stand up from a chair (paper 4.1)",
      "K1 seated; K2 trunk forward until the CoM is over the heel; K3 pelvis forward and up until the "
      "CoM is over the toe; K4 standing",
-     StandUpParams::Specs(), &StandUp, Posture::kSeated, Posture::kStanding, kChairState},
+     StandUpParams::Specs(), &StandUp, Posture::kSeated, Posture::kStanding, kChairState, &AdaptStandUpDefaults},
     {"sit-down", "sit down on a chair: stand-up reversed frame for frame",
      "stand-up's keyframes in reverse order: K4 standing ... K1 seated", StandUpParams::Specs(), &SitDown,
-     Posture::kStanding, Posture::kSeated, kChairState},
+     Posture::kStanding, Posture::kSeated, kChairState, &AdaptStandUpDefaults},
     {"squat", "squat down to a hip height, arms forward for balance (paper 4.2)",
      "K1 standing; K2 hips at hip_height, trunk and arms solved so the CoM stays over the feet",
      SquatParams::Specs(), &Squat, Posture::kStanding, Posture::kSquatting, kSquatState},
@@ -105,10 +107,43 @@ Error UnknownMotion(std::string_view name) {
 
 Status CheckFps(const GenerateOptions& options) {
   if (!std::isfinite(options.fps) || options.fps < kMinFps || options.fps > kMaxFps) {
-    return MakeError(ErrorCode::kOutOfRange, "fps = " + FormatNumber(options.fps) + " is outside [" +
+    // (FormatExact: 1000.0001 must not read 1000)
+    return MakeError(ErrorCode::kOutOfRange, "fps = " + FormatExact(options.fps) + " is outside [" +
                                                  FormatNumber(kMinFps) + ", " + FormatNumber(kMaxFps) + "]");
   }
   return Status::Ok();
+}
+
+Status CheckFrameBudget(std::string_view motion, std::int64_t frames, const GenerateOptions& options,
+                        std::string_view shorter) {
+  if (options.max_frames <= 0 || frames <= options.max_frames) return Status::Ok();
+  // the frame rate at which it would fit (the frames grow about linearly with the fps)
+  const double fitting_fps = std::floor(options.fps * double(options.max_frames) / double(frames));
+  std::string how = std::string(shorter);
+  if (fitting_fps >= kMinFps) how += (how.empty() ? "" : ", or ") + std::string("an fps of at most about ") + FormatNumber(fitting_fps);
+  return MakeError(ErrorCode::kLimit, std::string(motion) + ": " + std::to_string(frames) + " frames (" +
+                                          FormatNumber(double(frames - 1) / options.fps) + " s at " +
+                                          FormatExact(options.fps) + " fps) are over the budget of " +
+                                          std::to_string(options.max_frames) + " frames per clip; to fit, ask for " +
+                                          (how.empty() ? std::string("a shorter motion") : how));
+}
+
+Expected<std::vector<double>> ResolveMotionParams(const MotionInfo& motion, std::span<const ParamSetting> settings,
+                                                  std::span<const std::string> not_given, std::string* note) {
+  auto values = ResolveParams(motion.name, motion.params, settings);
+  if (!values || motion.adapt_defaults == nullptr) return values;
+  // (a std::vector<bool> has no contiguous bools for the span)
+  const std::size_t count = motion.params.size();
+  std::unique_ptr<bool[]> given(new bool[count]);
+  for (std::size_t i = 0; i < count; ++i) {
+    const std::string_view name = motion.params[i].name;
+    const bool set = std::any_of(settings.begin(), settings.end(), [&](const ParamSetting& s) { return s.name == name; });
+    const bool defaulted = std::find(not_given.begin(), not_given.end(), name) != not_given.end();
+    given[i] = set && !defaulted;
+  }
+  std::string adapted = motion.adapt_defaults(*values, std::span<const bool>(given.get(), count));
+  if (note != nullptr) *note = std::move(adapted);
+  return values;
 }
 
 Expected<Clip> GenerateMotion(std::string_view name, const Skeleton& skeleton,
@@ -116,9 +151,12 @@ Expected<Clip> GenerateMotion(std::string_view name, const Skeleton& skeleton,
   const MotionInfo* motion = FindMotion(name);
   if (motion == nullptr) return UnknownMotion(name);
   if (Status fps = CheckFps(options); !fps) return fps.error();
-  auto values = ResolveParams(motion->name, motion->params, settings);
+  std::string note;
+  auto values = ResolveMotionParams(*motion, settings, {}, &note);
   if (!values) return values.error();
-  return motion->generate(skeleton, *values, options);
+  auto clip = motion->generate(skeleton, *values, options);
+  if (clip && !note.empty() && !clip->motions.empty()) clip->motions.front().notes.insert(clip->motions.front().notes.begin(), note);
+  return clip;
 }
 
 }  // namespace imhap

@@ -1,8 +1,7 @@
 #include "imhap/motion/params.h"
 
-#include <cerrno>
+#include <charconv>
 #include <cmath>
-#include <cstdlib>
 
 #include "imhap/core/format.h"
 
@@ -65,20 +64,19 @@ Expected<double> ParseParamValue(std::string_view motion, const ParamSpec& spec,
       return MakeError(ErrorCode::kInvalidArgument, field + " = " + quoted + " is not " + DescribeRange(spec));
     case ParamKind::kInteger:
     case ParamKind::kNumber: {
-      const std::string s(text);
-      errno = 0;
-      char* end = nullptr;
-      const double value = s.empty() ? 0.0 : std::strtod(s.c_str(), &end);
-      if (s.empty() || end != s.c_str() + s.size() || errno == ERANGE || !std::isfinite(value)) {
+      const std::optional<double> parsed = ParseDecimal(text);
+      if (!parsed) {
         return MakeError(ErrorCode::kInvalidArgument, field + " = " + quoted + " is not a number (allowed: " +
                                                           DescribeRange(spec) + ")");
       }
+      const double value = *parsed;
       if (spec.kind == ParamKind::kInteger && value != std::floor(value)) {
         return MakeError(ErrorCode::kInvalidArgument, field + " = " + quoted + " is not a whole number (allowed: " +
                                                           DescribeRange(spec) + ")");
       }
+      // (the value as given: "1000.0001" must not read "1000")
       if (value < spec.min_value || value > spec.max_value) {
-        return MakeError(ErrorCode::kOutOfRange, field + " = " + FormatNumber(value) +
+        return MakeError(ErrorCode::kOutOfRange, field + " = " + std::string(text) +
                                                      (spec.unit.empty() ? "" : " " + std::string(spec.unit)) +
                                                      " is outside " + DescribeRange(spec));
       }
@@ -132,6 +130,25 @@ std::vector<RecordedParameter> RecordParameters(std::span<const ParamSpec> specs
                         spec.kind == ParamKind::kChoice ? FormatParamValue(spec, values[i]) : ""});
   }
   return recorded;
+}
+
+std::optional<double> ParseDecimal(std::string_view text) {
+  // std::from_chars: no leading spaces or '+', no hex (chars_format::general), the locale ignored
+  if (text.empty()) return std::nullopt;
+  double value = 0.0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, value, std::chars_format::general);
+  if (ec != std::errc() || ptr != end || !std::isfinite(value)) return std::nullopt;
+  return value;
+}
+
+std::optional<std::int64_t> ParseWholeNumber(std::string_view text) {
+  if (text.empty()) return std::nullopt;
+  std::int64_t value = 0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, value, 10);
+  if (ec != std::errc() || ptr != end) return std::nullopt;
+  return value;
 }
 
 Expected<ParamSetting> ParseSetting(std::string_view text) {

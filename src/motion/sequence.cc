@@ -152,14 +152,36 @@ Expected<const Clip*> SequenceBuilder::Add(const SequenceStep& step, const std::
   }
   if (FindParam(*motion, "easing") != nullptr && !Sets(step, "easing")) settings.push_back({"easing", "ease-in-out"});
   settings.insert(settings.end(), step.settings.begin(), step.settings.end());
-  auto values = ResolveParams(motion->name, motion->params, settings);
+  // carried values that were never given (defaults of an earlier motion) may adapt as defaults do
+  std::vector<std::string> defaulted;
+  for (std::string_view name : motion->carried) {
+    if (!Sets(step, name) && std::find(given_.begin(), given_.end(), name) == given_.end()) defaulted.emplace_back(name);
+  }
+  std::string adapted;
+  auto values = ResolveMotionParams(*motion, settings, defaulted, &adapted);
   if (!values) return MakeError(values.error().code, step.where + ": " + values.error().message);
+  // the frame budget is the whole clip's: this part gets what the parts before it left (they
+  // share their boundary frames)
+  GenerateOptions part_options = options_;
+  const std::int64_t before = FramesSoFar();
+  if (options_.max_frames > 0) part_options.max_frames = std::max<std::int64_t>(1, options_.max_frames - before + (before > 0));
   const auto start = std::chrono::steady_clock::now();
-  auto part = motion->generate(*skeleton_, *values, options_);
+  auto part = motion->generate(*skeleton_, *values, part_options);
   const double microseconds = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
-  if (!part) return MakeError(part.error().code, step.where + ": " + part.error().message);
+  if (!part) {
+    std::string message = step.where + ": " + part.error().message;
+    if (part.error().code == ErrorCode::kLimit && before > 0) {
+      message += " (the sequence's budget is " + std::to_string(options_.max_frames) + " frames, and the motions before this one take " +
+                 std::to_string(before) + ")";
+    }
+    return MakeError(part.error().code, message);
+  }
   microseconds_.push_back(microseconds);
+  if (!adapted.empty()) part->motions.front().notes.insert(part->motions.front().notes.begin(), adapted);
   if (!note.empty()) part->motions.front().notes.push_back(note);
+  for (const ParamSetting& s : step.settings) {
+    if (std::find(given_.begin(), given_.end(), s.name) == given_.end()) given_.push_back(s.name);
+  }
   if (keep_parts_) {
     PlaceClip(&*part, position_, heading_);
   } else {
@@ -189,6 +211,13 @@ Expected<const Clip*> SequenceBuilder::Add(const SequenceStep& step, const std::
   parts_.push_back(std::move(*part));
   wheres_.push_back(step.where);
   return &parts_.back();
+}
+
+std::int64_t SequenceBuilder::FramesSoFar() const {
+  if (!keep_parts_) return std::int64_t(joined_.frames.size());
+  std::int64_t frames = 0;
+  for (const Clip& part : parts_) frames += std::int64_t(part.frames.size());
+  return parts_.empty() ? 0 : frames - std::int64_t(parts_.size() - 1);
 }
 
 Expected<Clip> SequenceBuilder::Join() {

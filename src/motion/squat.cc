@@ -266,6 +266,9 @@ Expected<Clip> Generate(const Skeleton& skeleton, const SquatParams& params, con
   clip.fps = options.fps;
   clip.skeleton = skeleton;
   const int n = FrameIntervals(params.duration, options.fps);
+  if (Status budget = CheckFrameBudget(reverse ? "rise" : "squat", n + 1, options, "a shorter duration"); !budget) {
+    return budget.error();
+  }
   clip.frames.resize(n + 1);
   MotionRecord record;
   record.motion = "squat";

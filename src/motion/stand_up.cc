@@ -142,6 +142,8 @@ Expected<Solution> Solve(const SagittalRig& rig, const StandUpParams& p) {
                       " m ahead of it with the trunk upright; raise k2_com_target or lower pelvis_advance");
   }
   // the trunk leans up to a comfortable limit; where that is not enough the pelvis slides further
+  const std::string target2 =
+      p.k2_com_target == 0.0 ? "the heels" : "k2_com_target " + FormatNumber(p.k2_com_target) + " along the foot";
   const double lean_cap2 = std::min(lean_max2, kComfortableLean);
   double lean2 = lean_cap2;
   if (seated_com_z(k2, lean_cap2) >= out.k2_target_z) {
@@ -166,9 +168,10 @@ Expected<Solution> Solve(const SagittalRig& rig, const StandUpParams& p) {
       const double advance = detail::SolveIncreasing([&](double a) { return seated_com_z(slid(a), lean_cap2); },
                                                      p.pelvis_advance, slide_max, out.k2_target_z);
       k2 = slid(advance);
-      out.notes.push_back("K2: leaning the trunk " + FormatFixed(RadiansToDegrees(lean_cap2), 0) +
-                          " deg was not enough; the pelvis slid " + FormatFixed(advance, 3) +
-                          " m instead of pelvis_advance " + FormatNumber(p.pelvis_advance) + " m");
+      out.notes.push_back("K2: the trunk leans forward " + FormatFixed(RadiansToDegrees(lean_cap2), 0) +
+                          " deg and the pelvis slides " + FormatFixed(advance, 3) + " m along the seat (" +
+                          FormatFixed(advance - p.pelvis_advance, 3) + " m more than pelvis_advance) to bring the " +
+                          "centre of mass over " + target2);
     } else {
       // last resort: at the seat's edge, lean up to the joints' limits (the pelvis cannot leave
       // the seat before the CoM is over the feet: that would be a fall backwards)
@@ -182,8 +185,9 @@ Expected<Solution> Solve(const SagittalRig& rig, const StandUpParams& p) {
                           FormatFixed(out.k2_target_z - leaning, 3) + " m behind, so standing up needs momentum");
       }
       lean2 = detail::SolveIncreasing([&](double x) { return seated_com_z(k2, x); }, lean_cap2, lean_max, out.k2_target_z);
-      out.notes.push_back("K2: the pelvis slid " + FormatFixed(slide_max, 3) + " m and the trunk leaned " +
-                          FormatFixed(RadiansToDegrees(lean2), 1) + " deg to bring the CoM over the target");
+      out.notes.push_back("K2: the pelvis slides " + FormatFixed(slide_max, 3) + " m along the seat and the trunk leans " +
+                          "forward " + FormatFixed(RadiansToDegrees(lean2), 1) + " deg to bring the centre of mass over " +
+                          target2);
     }
   }
   SetLean(&k2, lean2);
@@ -226,8 +230,9 @@ Expected<Solution> Solve(const SagittalRig& rig, const StandUpParams& p) {
     }
     const double lean3 = detail::SolveIncreasing([&](double x) { return com_z(k3, x); }, lean2, lean_max3, out.k3_target_z);
     SetLean(&k3, lean3);
-    out.notes.push_back("K3: the pelvis path alone did not bring the CoM to the target; the trunk flexed further to " +
-                        FormatFixed(RadiansToDegrees(lean3), 1) + " deg");
+    out.notes.push_back("K3: the trunk leans further forward, to " + FormatFixed(RadiansToDegrees(lean3), 1) +
+                        " deg, to bring the centre of mass over k3_com_target " + FormatNumber(p.k3_com_target) +
+                        " along the foot as the pelvis rises");
   }
   RaiseArms(&k3, arm_raise);
   out.keys[2] = k3;
@@ -269,6 +274,19 @@ std::string ChairRange(const SagittalRig& rig, StandUpParams p) {
 }  // namespace
 
 std::span<const ParamSpec> StandUpParams::Specs() { return kSpecs; }
+
+std::string AdaptStandUpDefaults(std::span<double> values, std::span<const bool> given) {
+  // pelvis_advance left at its default slides at most to 0.01 m short of the seat's edge
+  constexpr std::size_t kDepth = 1, kAdvance = 3;
+  if (values.size() <= kAdvance || given.size() <= kAdvance || given[kAdvance]) return {};
+  const double most = std::max(0.0, values[kDepth] - 0.01);
+  if (!(values[kAdvance] > most)) return {};
+  const std::string note = "pelvis_advance is " + FormatNumber(most) + " m, not its default " +
+                           FormatNumber(values[kAdvance]) + " m, which would slide the pelvis off the seat with " +
+                           "sitting_depth " + FormatNumber(values[kDepth]) + " m";
+  values[kAdvance] = most;
+  return note;
+}
 
 StandUpParams StandUpParams::FromValues(std::span<const double> v) {
   StandUpParams p;
@@ -321,6 +339,9 @@ Expected<Clip> Generate(const Skeleton& skeleton, const StandUpParams& params, c
   }
   std::array<int, 4> key_frames{};
   for (int k = 0; k < 4; ++k) key_frames[k] = int(std::lround(kKeyTimes[k] * n));
+  if (Status budget = CheckFrameBudget(reverse ? "sit-down" : "stand-up", n + 1, options, "a shorter duration"); !budget) {
+    return budget.error();
+  }
   clip.frames.reserve(n + 1);
 
   MotionRecord record;

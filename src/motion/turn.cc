@@ -126,6 +126,9 @@ Expected<Clip> GenerateStepping(const Skeleton& skeleton, const Stepping& p, con
   Clip clip;
   clip.fps = fps;
   clip.skeleton = skeleton;
+  if (Status budget = CheckFrameBudget(motion, total_frames + 1, options, "a larger max_step_angle (fewer steps), a shorter step_duration"); !budget) {
+    return budget.error();
+  }
   clip.frames.reserve(total_frames + 1);
   MotionRecord record;
   record.motion = std::string(motion);

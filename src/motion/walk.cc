@@ -444,6 +444,7 @@ Expected<Clip> Generate(const Skeleton& skeleton, const WalkParams& p, const Gen
   clip.skeleton = skeleton;
   int total = 0;
   for (const Phase& ph : phases) total += ph.frames;
+  if (Status budget = CheckFrameBudget("walk", total + 1, options, "fewer steps, a higher cadence"); !budget) return budget.error();
   clip.frames.reserve(total + 1);
   MotionRecord record;
   record.motion = "walk";

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <span>
+#include <string>
 #include <string_view>
 
 #include "imhap/core/clip.h"
@@ -40,6 +41,10 @@ struct MotionInfo {
   // step sets them, so that sit-down reverses the stand-up before it and rise starts from the
   // squat's depth
   std::span<const std::string_view> carried;
+  // lets parameters the user did not set adapt to the ones set (a default that would not fit
+  // them otherwise): `given[i]` says whether values[i] was set; returns a note for the clip when
+  // it changed a value, else empty. nullptr: the defaults are used as they are.
+  std::string (*adapt_defaults)(std::span<double> values, std::span<const bool> given) = nullptr;
 };
 
 // Every motion: stand-up, sit-down, squat, rise, walk, crouch-walk, turn, crouch-turn.
@@ -53,6 +58,20 @@ Error UnknownMotion(std::string_view name);
 
 // Fails when options.fps is outside [kMinFps, kMaxFps] (or not a number).
 Status CheckFps(const GenerateOptions& options);
+
+// Fails with ErrorCode::kLimit when a clip of `frames` frames is over options.max_frames (0: no
+// limit), naming the budget, the frames needed and how to get under it (`shorter`, e.g. "fewer
+// steps", or a lower fps). Generators call it before they allocate their frames.
+Status CheckFrameBudget(std::string_view motion, std::int64_t frames, const GenerateOptions& options,
+                        std::string_view shorter);
+
+// Resolves `settings` against the motion's specs (ResolveParams) and lets the parameters they do
+// not set adapt (MotionInfo::adapt_defaults); the names in `not_given` count as not set even when
+// `settings` has them (a sequence's carried values that were defaults). `note` receives the
+// adaptation's note, if any.
+Expected<std::vector<double>> ResolveMotionParams(const MotionInfo& motion, std::span<const ParamSetting> settings,
+                                                  std::span<const std::string> not_given = {},
+                                                  std::string* note = nullptr);
 
 // Looks up `name`, resolves `settings` against its specs and generates the clip. Fails on an
 // unknown motion (listing the known ones), a bad setting, a bad fps, or impossible geometry.

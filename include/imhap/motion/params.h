@@ -2,6 +2,8 @@
 // user settings against them.
 #pragma once
 
+#include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -41,6 +43,15 @@ Expected<double> ParseParamValue(std::string_view motion, const ParamSpec& spec,
 // unknown name (listing the known ones) or a bad value. Returns values in spec order.
 Expected<std::vector<double>> ResolveParams(std::string_view motion, std::span<const ParamSpec> specs,
                                             std::span<const ParamSetting> settings);
+
+// A decimal number as people write it, the whole text: an optional '-', digits, an optional
+// fraction and exponent ("0.45", "-90", "1e-3", ".5"). No hex ("0x10", "0x1p-1"), no spaces, no
+// '+', no inf or nan, nothing after the number; nullopt otherwise (std::from_chars, so the locale
+// does not matter).
+std::optional<double> ParseDecimal(std::string_view text);
+
+// A whole number in decimal digits with an optional '-', within the int64 range; nullopt otherwise.
+std::optional<std::int64_t> ParseWholeNumber(std::string_view text);
 
 // Splits "name=value"; fails naming the malformed text.
 Expected<ParamSetting> ParseSetting(std::string_view text);

@@ -46,6 +46,9 @@ Expected<std::vector<Clip>> GenerateSequenceParts(const Skeleton& skeleton, std:
                                                   const GenerateOptions& options,
                                                   const SequenceOptions& sequence_options = {});
 
+// The frame budget (GenerateOptions::max_frames) is the joined clip's: a motion that would take
+// the clip over it fails with ErrorCode::kLimit before its frames are allocated.
+//
 // Builds a sequence one motion at a time (what GenerateSequence does, for callers that choose
 // each motion's parameters as they go, like the planner): each added motion is generated with the
 // parameters carried from earlier ones, the lead foot left free and ease-in-out, and placed where
@@ -89,7 +92,11 @@ class SequenceBuilder {
   std::vector<Clip> parts_;
   Clip joined_;  // when parts are not kept
   std::vector<std::string> wheres_;
+  // the frames of the clip so far (boundary frames once), for the frame budget
+  std::int64_t FramesSoFar() const;
+
   std::vector<ParamSetting> carried_;  // the latest value of every parameter used so far, as text
+  std::vector<std::string> given_;     // the parameters some step set itself (not carried defaults)
   std::vector<double> microseconds_;
   Vec3 position_;
   double heading_;

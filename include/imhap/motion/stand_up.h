@@ -16,6 +16,7 @@
 #pragma once
 
 #include <span>
+#include <string>
 #include <vector>
 
 #include "imhap/core/curves.h"
@@ -38,6 +39,11 @@ struct StandUpParams {
   static StandUpParams FromValues(std::span<const double> values);
   std::vector<double> ToValues() const;
 };
+
+// MotionInfo::adapt_defaults of stand-up and sit-down: pelvis_advance, when not given, is at most
+// sitting_depth - 0.01 m (so that sitting_depth 0.05 works); a given value is used as it is (and
+// fails when it would slide the pelvis off the seat). Returns a note when it changed the value.
+std::string AdaptStandUpDefaults(std::span<double> values, std::span<const bool> given);
 
 // Generates stand-up for `skeleton`. Fails with a message naming the parameter and the range
 // that would work for this body when the geometry is impossible.
