@@ -95,10 +95,9 @@ Expected<std::string> ReadClipFile(const std::string& path) {
 void RequireDecimalNumbers(CLI::App* app) {
   for (CLI::Option* option : app->get_options()) {
     const std::string type = option->get_type_name();
-    const std::string name = option->get_name();
     if (type == "FLOAT") {
       option->check(CLI::Validator(
-          [name](std::string& value) -> std::string {
+          [](std::string& value) -> std::string {
             if (ParseDecimal(value)) return {};
             return "'" + value + "' is not a decimal number (digits with an optional '-', fraction and exponent, as in 0.45 or 1e-3)";
           },
