@@ -4,8 +4,8 @@
 // (POST /api/generate); the library's error message shows next to the field.
 import { ApiError, getJson, postExport, postJson } from './api.js';
 import { PlaybackController } from './playback.js';
-import { View3D } from './view3d.js';
 import { Views2D } from './views2d.js';
+import { learnRanges, probeRequests, sliderRange } from './ranges.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -28,7 +28,12 @@ const state = {
   scene: null,          // a loaded scene file (scene mode) or null
   clip: null,
   plan: null,
-  error: null,          // the last ApiError
+  error: null,          // the last ApiError (the first step left out, or the whole request's)
+  stepErrors: new Map(), // step index -> the ApiError that left it out of the drawn clip
+  drawnSteps: [],       // the indices of the steps in the drawn clip
+  ranges: new Map(),    // "body|motion|parameter" -> {lo, hi}: what the library says this body can do
+  probing: 0,           // range probes in flight
+  timings: { firstPicture: null, lastPicture: null, lastRequest: null },
   generation: 0,        // clips drawn so far
   answers: 0,           // answers received (clips and errors)
   inFlight: false,
@@ -42,53 +47,103 @@ let views2d = null;
 // for the browser tests: the state and the controller
 window.imhap = {
   state, controller,
-  get idle() { return !state.inFlight && !state.pending; },
+  get idle() { return !state.inFlight && !state.pending && state.probing === 0; },
   get frame() { return controller.currentFrame; },
+  // the curves' numbers as drawn (angles.js), for the tests
+  curves() {
+    const c = views2d?.curves;
+    if (!c) return null;
+    const plain = (o) => Object.fromEntries(Object.entries(o).map(([k, v]) => [k, Array.from(v)]));
+    return { angles: plain(c.angles), com: plain(c.com) };
+  },
+  get views2d() { return views2d; },
+  get view3d() { return view3d; },
 };
 
 function schemaOf(name) {
   return state.motions.find((m) => m.name === name);
 }
 
-function setStatus(text) {
+function setStatus(text, error = false) {
   $('status').textContent = text;
+  $('status').classList.toggle('failed', error);
+  $('status').title = text;
 }
 
 // --- requests --------------------------------------------------------------------------------
-function generateRequest() {
+function generateRequest(included = state.steps.map((_, i) => i)) {
   return {
-    sequence: state.steps.map((s) => ({ motion: s.motion, parameters: s.parameters })),
+    sequence: included.map((i) => ({ motion: state.steps[i].motion, parameters: state.steps[i].parameters })),
     body: state.body,
     fps: state.fps,
     insert_transitions: state.insertTransitions,
   };
 }
 
+// the drawn result: without the steps the library refused
 function exportRequest() {
-  return state.scene ? { scene: state.scene } : generateRequest();
+  return state.scene ? { scene: state.scene } : generateRequest(state.stepErrors.size ? state.drawnSteps : undefined);
 }
 
-// regenerates now, or right after the request in flight (only the latest edit is sent)
-async function regenerate() {
+// regenerates now, or right after the request in flight (only the latest edit is sent). A step
+// the library refuses is left out and marked, and the others are drawn without it, so that one
+// bad step does not block adding, removing or editing the others.
+async function regenerate(firstAnswer = null) {
   if (state.inFlight) {
     state.pending = true;
     return;
   }
   state.inFlight = true;
   const started = performance.now();
+  state.timings.lastRequest = started;
   try {
-    const answer = state.scene ? await postJson('/api/plan', state.scene) : await postJson('/api/generate', generateRequest());
-    const clip = state.scene ? answer.clip : answer;
+    let clip = null;
+    const stepErrors = new Map();
+    let included = state.steps.map((_, i) => i);
     if (state.scene) {
+      const answer = await postJson('/api/plan', state.scene);
       state.plan = answer.plan;
       state.scene = answer.scene;
+      clip = answer.clip;
+    } else {
+      while (included.length) {
+        try {
+          // the first picture's request went out before the page was built
+          clip = firstAnswer && included.length === state.steps.length ? await firstAnswer : await postJson('/api/generate', generateRequest(included));
+          firstAnswer = null;
+          break;
+        } catch (e) {
+          if (!(e instanceof ApiError) || e.step === null || e.step < 0 || e.step >= included.length) throw e;
+          // the error's step in the request -> the step in the page
+          const index = included[e.step];
+          const where = /^sequence\[\d+\]/;
+          e.field = e.field.replace(where, `sequence[${index}]`);
+          e.message = e.message.replace(where, `sequence[${index}]`);
+          e.step = index;
+          stepErrors.set(index, e);
+          learnRanges(state, state.steps[index].motion, e.message);
+          included = included.filter((i) => i !== index);
+        }
+      }
     }
-    state.error = null;
-    showClip(clip);
-    setStatus(`${clip.motions.length} motions, ${clip.frame_count} frames, ${clip.duration.toFixed(3)} s — ${Math.round(performance.now() - started)} ms`);
+    state.stepErrors = stepErrors;
+    state.error = stepErrors.size ? stepErrors.values().next().value : null;
+    if (clip) {
+      state.drawnSteps = included;
+      showClip(clip);
+    }
+    const ms = Math.round(performance.now() - started);
+    if (state.error) {
+      const e = state.error;
+      const left = stepErrors.size > 1 ? ` (and ${stepErrors.size - 1} more step${stepErrors.size > 2 ? 's' : ''})` : '';
+      setStatus(`step ${e.step + 1} (${state.steps[e.step].motion}) left out${left}: ${e.message}`, true);
+    } else {
+      setStatus(`${clip.motions.length} motions, ${clip.frame_count} frames, ${clip.duration.toFixed(3)} s — ${ms} ms`);
+    }
   } catch (e) {
     state.error = e instanceof ApiError ? e : new ApiError(0, { error: String(e) });
-    setStatus('error');
+    state.stepErrors = new Map();
+    setStatus(`error: ${state.error.message}`, true);
   } finally {
     state.answers += 1;
     state.inFlight = false;
@@ -96,8 +151,33 @@ async function regenerate() {
     if (state.pending) {
       state.pending = false;
       regenerate();
+    } else {
+      probe();
     }
   }
+}
+
+// asks the library what this body can do with the selected step's lengths (ranges.js): one
+// small request per end of each length parameter, once per body and motion, after the picture
+async function probe() {
+  const step = state.steps[state.selected];
+  if (state.scene || !step || state.probing) return;
+  const schema = schemaOf(step.motion);
+  const requests = probeRequests(state, step, schema);
+  if (!requests.length) return;
+  state.probing += 1;
+  try {
+    const answers = await Promise.all(requests.map((r) => postJson('/api/generate', r.request).then(() => null, (e) => e)));
+    answers.forEach((e, i) => {
+      const r = requests[i];
+      r.done();
+      if (e instanceof ApiError) learnRanges(state, step.motion, e.message, r.body, true);
+    });
+  } finally {
+    state.probing -= 1;
+  }
+  updateSliderRanges();
+  if (state.steps[state.selected] !== step) probe();
 }
 
 function showClip(clip) {
@@ -111,32 +191,37 @@ function showClip(clip) {
   view3d.setClip(clip, { reframe: first || state.reframeNext });
   state.reframeNext = false;
   views2d.setClip(clip);
+  const now = performance.now();
+  if (state.timings.firstPicture === null) state.timings.firstPicture = now;
+  state.timings.lastPicture = now;
   $('notes').textContent = clip.motions.flatMap((m) => m.notes.map((n) => `${m.name}: ${n}`)).join('\n');
   renderSequence();
   drawFrame();
 }
 
 // --- errors next to their fields ------------------------------------------------------------------
+// the selected step's error under its field (or under the sequence when it names no field of
+// the panel); a request-wide error (body, fps, a scene) under the sequence
 function showErrors() {
-  const e = state.error;
   document.querySelectorAll('.field').forEach((f) => {
     f.classList.remove('invalid');
     f.querySelector('.error').textContent = '';
   });
   $('sequence-error').textContent = '';
-  if (!e) {
-    renderSequence();
-    return;
-  }
-  // "sequence[2].parameters.hip_height" -> step 2, parameter hip_height
-  const m = /^(?:sequence\[(\d+)\]\.)?parameters\.(.+)$/.exec(e.field);
-  const step = m && m[1] !== undefined ? Number(m[1]) : e.step;
-  const field = m ? document.querySelector(`.field[data-name="${CSS.escape(m[2])}"]`) : null;
-  if (field && (step === null || step === state.selected)) {
-    field.classList.add('invalid');
-    field.querySelector('.error').textContent = e.message;
-  } else {
-    $('sequence-error').textContent = e.message;
+  const e = state.scene || state.stepErrors.size === 0 ? state.error : state.stepErrors.get(state.selected);
+  if (e) {
+    // "sequence[2].parameters.hip_height" -> step 2, parameter hip_height
+    const m = /^(?:sequence\[(\d+)\]\.)?parameters\.(.+)$/.exec(e.field);
+    const field = m ? document.querySelector(`.field[data-name="${CSS.escape(m[2])}"]`) : null;
+    const step = m && m[1] !== undefined ? Number(m[1]) : e.step;
+    if (field && (step === null || step === state.selected)) {
+      field.classList.add('invalid');
+      field.querySelector('.error').textContent = e.message;
+    } else {
+      $('sequence-error').textContent = e.message;
+    }
+  } else if (state.error && state.error.step !== null && state.stepErrors.size) {
+    $('sequence-error').textContent = `step ${state.error.step + 1} is left out: ${state.error.message}`;
   }
   renderSequence();
 }
@@ -222,9 +307,7 @@ function renderParameters() {
     } else {
       const slider = document.createElement('input');
       slider.type = 'range';
-      slider.min = String(spec.min);
-      slider.max = String(spec.max);
-      slider.step = String(stepOf(spec, spec.min, spec.max));
+      setSliderRange(slider, range, step.motion, spec);
       slider.value = String(current);
       slider.name = spec.name;
       slider.setAttribute('aria-label', `${spec.name} slider`);
@@ -259,6 +342,32 @@ function renderParameters() {
   }
 }
 
+// the slider spans what the library says this body can do (ranges.js); the label says so
+function setSliderRange(slider, label, motion, spec) {
+  const r = sliderRange(state, motion, spec);
+  slider.min = String(r.lo);
+  slider.max = String(r.hi);
+  slider.step = String(stepOf(spec, r.lo, r.hi));
+  label.textContent = r.narrowed ? `${state.body}: [${r.lo}, ${r.hi}] of [${spec.min}, ${spec.max}]` : `[${spec.min}, ${spec.max}]`;
+  label.title = r.narrowed ? `what the library says works for ${state.body} (the slider's range); the number field takes the whole range` : '';
+  slider.closest?.('.field')?.classList.toggle('narrowed', r.narrowed);
+}
+
+function updateSliderRanges() {
+  const step = state.steps[state.selected];
+  const schema = step && !state.scene ? schemaOf(step.motion) : null;
+  if (!schema) return;
+  for (const spec of schema.parameters) {
+    if (spec.type !== 'number' && spec.type !== 'integer') continue;
+    const field = document.querySelector(`.field[data-name="${CSS.escape(spec.name)}"]`);
+    const slider = field?.querySelector('input[type=range]');
+    if (!slider) continue;
+    const value = step.parameters[spec.name] ?? spec.default;
+    setSliderRange(slider, field.querySelector('.range'), step.motion, spec);
+    slider.value = String(value);
+  }
+}
+
 // --- the sequence panel -----------------------------------------------------------------------
 function renderSequence() {
   const list = $('sequence-list');
@@ -275,11 +384,12 @@ function renderSequence() {
   }
   // the clip's motions beyond the steps are inserted transitions; show them in place
   const inserted = new Map();
-  if (state.clip && state.clip.motions.length > state.steps.length) {
+  const drawn = state.drawnSteps.filter((i) => i < state.steps.length);
+  if (state.clip && state.clip.motions.length > drawn.length) {
     let s = 0;
     for (const m of state.clip.motions) {
-      if (s < state.steps.length && m.name === state.steps[s].motion) s += 1;
-      else inserted.set(s, [...(inserted.get(s) || []), m.name]);
+      if (s < drawn.length && m.name === state.steps[drawn[s]].motion) s += 1;
+      else if (s < drawn.length) inserted.set(drawn[s], [...(inserted.get(drawn[s]) || []), m.name]);
     }
   }
   state.steps.forEach((step, i) => {
@@ -315,33 +425,22 @@ function renderSequence() {
       mk('✕', 'remove', () => removeStep(i)),
     );
     li.append(label, detail, buttons);
-    if (state.error && state.error.step === i) {
+    const failed = state.stepErrors.get(i);
+    if (failed) {
+      li.classList.add('failed');
       const err = document.createElement('span');
       err.className = 'step-error';
-      err.textContent = 'error in this step';
+      err.textContent = `left out: ${failed.message}`;
       li.append(err);
     }
     li.onclick = () => {
       state.selected = i;
       renderParameters();
-      renderSequence();
-      showErrorsQuiet();
+      showErrors();
+      probe();
     };
     list.append(li);
   });
-}
-
-function showErrorsQuiet() {
-  const e = state.error;
-  if (!e) return;
-  const m = /^(?:sequence\[(\d+)\]\.)?parameters\.(.+)$/.exec(e.field);
-  if (m && Number(m[1]) === state.selected) {
-    const field = document.querySelector(`.field[data-name="${CSS.escape(m[2])}"]`);
-    if (field) {
-      field.classList.add('invalid');
-      field.querySelector('.error').textContent = e.message;
-    }
-  }
 }
 
 function moveStep(i, d) {
@@ -472,7 +571,7 @@ function wire() {
   $('show-com').onchange = $('show-contacts').onchange = () => view3d.setOverlays($('show-com').checked, $('show-contacts').checked);
   $('reframe').onclick = () => { view3d.reframe(); view3d.render(); };
   $('add-step').onclick = () => addStep($('add-motion').value);
-  $('body').onchange = () => { state.body = $('body').value; regenerate(); };
+  $('body').onchange = () => { state.body = $('body').value; renderParameters(); regenerate(); };
   $('fps').onchange = () => { state.fps = Number($('fps').value); regenerate(); };
   $('insert-transitions').onchange = () => { state.insertTransitions = $('insert-transitions').checked; regenerate(); };
   $('load-file').onchange = async () => {
@@ -494,19 +593,26 @@ function wire() {
   });
   window.imhap.loadFile = loadFile;
   window.imhap.addStep = addStep;
+  window.imhap.exportRequest = exportRequest;
 }
 
+// the first picture: the schema, the presets and the Fig. 15 clip are asked for at once, while
+// three.js (the 3D view's module, loaded on its own) is still arriving
 async function main() {
-  view3d = new View3D($('view3d'));
+  const first = postJson('/api/generate', generateRequest());
+  first.catch(() => {});  // handled below
+  const view3dModule = import('./view3d.js');
   views2d = new Views2D({ side: $('side-view'), top: $('top-view'), angles: $('angle-curves'), com: $('com-curves') });
   const [motions, bodies] = await Promise.all([getJson('/api/motions'), getJson('/api/bodies')]);
   state.motions = motions;
   for (const m of motions) $('add-motion').add(new Option(m.name, m.name));
   for (const b of bodies) $('body').add(new Option(`${b.name} (${b.stature} m)`, b.name));
   syncInputs();
-  wire();
   renderAll();
-  await regenerate();
+  const { View3D } = await view3dModule;
+  view3d = new View3D($('view3d'));
+  wire();
+  await regenerate(first);
   requestAnimationFrame(tick);
   window.imhap.ready = true;
 }

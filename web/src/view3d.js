@@ -6,6 +6,14 @@ import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { bones, clipAccess, point } from './api.js';
 
 const BACKGROUND = 0xdfe6ee;
+const UP = new THREE.Vector3(0, 1, 0);
+
+// empties a group and frees the GPU buffers of the geometries it made (the shared unit shapes
+// of the figure are not in these groups)
+function disposeGroup(group) {
+  group.traverse((o) => { if (o.geometry) o.geometry.dispose(); });
+  group.clear();
+}
 
 // segment radius (m) by the H-Anim segment the bone belongs to
 function radiusOf(segment, to) {
@@ -62,10 +70,14 @@ export class View3D {
     };
     this.unitCylinder = new THREE.CylinderGeometry(1, 1, 1, 14);
     this.unitSphere = new THREE.SphereGeometry(1, 16, 12);
+    this.contactDisc = new THREE.CylinderGeometry(0.04, 0.04, 0.006, 16);
+    this.shape = null;
+    this.clipChairs = new THREE.Group();
     this.showCom = true;
     this.showContacts = true;
     this.clip = null;
     this.frame = 0;
+    this.tmp = [new THREE.Vector3(), new THREE.Vector3(), new THREE.Vector3()];
     this.resize();
     new ResizeObserver(() => { this.resize(); this.render(); }).observe(canvas);
   }
@@ -77,9 +89,27 @@ export class View3D {
     this.camera.updateProjectionMatrix();
   }
 
+  // the figure's meshes are made once and moved every frame; a new clip of the same skeleton
+  // (every parameter change) reuses them, so nothing is allocated per clip or per frame but the
+  // clip's own chairs
   setClip(clip, { reframe = false } = {}) {
     this.clip = clip;
     this.access = clipAccess(clip);
+    const shape = `${clip.skeleton.joints.join(',')}|${clip.skeleton.sites.join(',')}|${clip.skeleton.parents.join(',')}`;
+    if (shape !== this.shape) {
+      this.shape = shape;
+      this.buildFigure(clip);
+    }
+    // the clip's own chairs (stand-up, sit-down) when no scene is drawn
+    disposeGroup(this.clipChairs);
+    if (!this.sceneData) {
+      for (const c of clip.chairs) this.clipChairs.add(this.chairMesh(c.seat_front, c.depth, c.width, c.facing, c.seat_front[1], 0.4));
+    }
+    if (reframe) this.reframe();
+    this.setFrame(Math.min(this.frame, clip.frame_count - 1));
+  }
+
+  buildFigure(clip) {
     this.bones = bones(clip);
     this.body.clear();
     this.meshes = this.bones.map((b) => {
@@ -99,22 +129,18 @@ export class View3D {
     this.overlays.clear();
     this.comMarker = new THREE.Mesh(this.unitSphere, this.materials.com);
     this.comMarker.scale.setScalar(0.035);
-    this.comLine = new THREE.Line(new THREE.BufferGeometry().setFromPoints([new THREE.Vector3(), new THREE.Vector3()]),
-      new THREE.LineBasicMaterial({ color: 0xe02020 }));
+    const line = new THREE.BufferGeometry();
+    line.setAttribute('position', new THREE.Float32BufferAttribute(new Float32Array(6), 3));
+    this.comLine = new THREE.Line(line, new THREE.LineBasicMaterial({ color: 0xe02020 }));
+    this.comLine.frustumCulled = false;
     this.overlays.add(this.comMarker, this.comLine);
     this.contactMarkers = clip.skeleton.sites.map(() => {
-      const m = new THREE.Mesh(new THREE.CylinderGeometry(0.04, 0.04, 0.006, 16), this.materials.contact);
+      const m = new THREE.Mesh(this.contactDisc, this.materials.contact);
       this.overlays.add(m);
       return m;
     });
-    // the clip's own chairs (stand-up, sit-down) when no scene is drawn
     this.clipChairs = new THREE.Group();
-    if (!this.sceneData) {
-      for (const c of clip.chairs) this.clipChairs.add(this.chairMesh(c.seat_front, c.depth, c.width, c.facing, c.seat_front[1], 0.4));
-    }
     this.overlays.add(this.clipChairs);
-    if (reframe) this.reframe();
-    this.setFrame(Math.min(this.frame, clip.frame_count - 1));
   }
 
   chairMesh(front, depth, width, facing, seatHeight, backHeight) {
@@ -135,8 +161,9 @@ export class View3D {
 
   // the scene file's obstacles and chairs (docs/scenes.md; angles in degrees)
   setScene(scene) {
+    if (scene === this.sceneData) return;
     this.sceneData = scene;
-    this.sceneObjects.clear();
+    disposeGroup(this.sceneObjects);
     if (!scene) return;
     for (const o of scene.obstacles || []) {
       const m = new THREE.Mesh(new THREE.BoxGeometry(o.size[0], o.size[1], o.size[2]), this.materials[o.kind === 'overhead' ? 'overhead' : 'blocking']);
@@ -179,11 +206,11 @@ export class View3D {
     this.frame = frame;
     if (!this.clip) return;
     const a = this.access;
-    const up = new THREE.Vector3(0, 1, 0);
+    const up = UP, p = this.tmp[0], q = this.tmp[1], d = this.tmp[2];
     for (const { bone, cap, bone_def: b } of this.meshes) {
-      const p = new THREE.Vector3(...point(a, frame, b.from));
-      const q = new THREE.Vector3(...point(a, frame, b.to));
-      const d = q.clone().sub(p);
+      p.fromArray(point(a, frame, b.from));
+      q.fromArray(point(a, frame, b.to));
+      d.subVectors(q, p);
       const len = d.length();
       const r = bone.userData.radius;
       bone.position.copy(p).addScaledVector(d, 0.5);
@@ -192,12 +219,15 @@ export class View3D {
       cap.position.copy(q);
     }
     const skull = a.jointIndex('skullbase'), tip = a.siteIndex('skull_tip');
-    const s = new THREE.Vector3(...a.joint(frame, skull)), t = new THREE.Vector3(...a.site(frame, tip));
+    const s = p.fromArray(a.joint(frame, skull)), t = q.fromArray(a.site(frame, tip));
     this.head.position.copy(s).lerp(t, 0.55);
     this.head.scale.setScalar(Math.max(0.05, s.distanceTo(t) * 0.55));
     const c = a.com(frame);
     this.comMarker.position.set(c[0], c[1], c[2]);
-    this.comLine.geometry.setFromPoints([new THREE.Vector3(c[0], c[1], c[2]), new THREE.Vector3(c[0], 0.002, c[2])]);
+    const line = this.comLine.geometry.attributes.position;
+    line.setXYZ(0, c[0], c[1], c[2]);
+    line.setXYZ(1, c[0], 0.002, c[2]);
+    line.needsUpdate = true;
     this.comMarker.visible = this.comLine.visible = this.showCom;
     this.contactMarkers.forEach((m, i) => {
       const planted = this.showContacts && a.contact(frame, i);
