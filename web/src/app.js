@@ -33,7 +33,7 @@ const state = {
   drawnSteps: [],       // the indices of the steps in the drawn clip
   ranges: new Map(),    // "body|motion|parameter" -> {lo, hi}: what the library says this body can do
   probing: 0,           // range probes in flight
-  timings: { firstPicture: null, lastPicture: null, lastRequest: null },
+  timings: { firstPicture: null, lastPicture: null, lastRequest: null, presented: null },
   generation: 0,        // clips drawn so far
   answers: 0,           // answers received (clips and errors)
   inFlight: false,
@@ -171,7 +171,7 @@ async function probe() {
     answers.forEach((e, i) => {
       const r = requests[i];
       r.done();
-      if (e instanceof ApiError) learnRanges(state, step.motion, e.message, r.body, true);
+      if (e instanceof ApiError) learnRanges(state, step.motion, e.message, r.body, r.name);
     });
   } finally {
     state.probing -= 1;
@@ -180,20 +180,30 @@ async function probe() {
   if (state.steps[state.selected] !== step) probe();
 }
 
+// every view takes the new clip, then draws the controller's frame once
 function showClip(clip) {
   const first = state.clip === null;
   state.clip = clip;
   state.generation += 1;
+  state.updating = true;
   controller.setClip(clip.frame_count, clip.fps);
+  state.updating = false;
   $('frame-slider').max = String(clip.frame_count - 1);
   view3d.setScene(state.scene);
   views2d.setScene(state.scene);
   view3d.setClip(clip, { reframe: first || state.reframeNext });
   state.reframeNext = false;
   views2d.setClip(clip);
-  const now = performance.now();
-  if (state.timings.firstPicture === null) state.timings.firstPicture = now;
+  // when the picture is on the screen: two animation frames later (the frame that drew it has
+  // been presented), for the timing tests
+  const now = performance.now(), generation = state.generation;
   state.timings.lastPicture = now;
+  if (generation === 1) performance.mark('imhap:first-drawn');
+  requestAnimationFrame(() => requestAnimationFrame(() => {
+    const t = performance.now();
+    if (state.timings.firstPicture === null) state.timings.firstPicture = t;
+    state.timings.presented = { generation, at: t };
+  }));
   $('notes').textContent = clip.motions.flatMap((m) => m.notes.map((n) => `${m.name}: ${n}`)).join('\n');
   renderSequence();
   drawFrame();
@@ -538,6 +548,7 @@ function syncInputs() {
 
 // --- playback -----------------------------------------------------------------------------------
 function drawFrame() {
+  if (state.updating || !state.clip) return;
   const f = controller.currentFrame;
   view3d.setFrame(f);
   views2d.setFrame(f);
@@ -600,8 +611,13 @@ function wire() {
 // three.js (the 3D view's module, loaded on its own) is still arriving
 async function main() {
   const first = postJson('/api/generate', generateRequest());
-  first.catch(() => {});  // handled below
-  const view3dModule = import('./view3d.js');
+  first.then(() => performance.mark('imhap:first-answer'), () => {});  // errors are handled below
+  // the 3D view (three.js) is made, and its shaders compiled, as soon as its module is in
+  const view3dMade = import('./view3d.js').then(({ View3D }) => {
+    performance.mark('imhap:three-loaded');
+    view3d = new View3D($('view3d'));
+    performance.mark('imhap:view3d-made');
+  });
   views2d = new Views2D({ side: $('side-view'), top: $('top-view'), angles: $('angle-curves'), com: $('com-curves') });
   const [motions, bodies] = await Promise.all([getJson('/api/motions'), getJson('/api/bodies')]);
   state.motions = motions;
@@ -609,8 +625,7 @@ async function main() {
   for (const b of bodies) $('body').add(new Option(`${b.name} (${b.stature} m)`, b.name));
   syncInputs();
   renderAll();
-  const { View3D } = await view3dModule;
-  view3d = new View3D($('view3d'));
+  await view3dMade;
   wire();
   await regenerate(first);
   requestAnimationFrame(tick);

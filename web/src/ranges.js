@@ -42,13 +42,16 @@ export function rangesInMessage(message, schema) {
   return out;
 }
 
-// records the ranges of a message about `motion` for `body`; probes (intersect) narrow what earlier
-// probes found (each probe names one of the limits), a refused step's message replaces it (it is
-// the range with the step's other parameters as they are now)
-export function learnRanges(state, motion, message, body = state.body, intersect = false) {
+// records the ranges of a message about `motion` for `body`; a refused step's message replaces
+// what was known (it is the range with the step's other parameters as they are now). A probe's
+// message counts only for the probed parameter (`only`; any other range it names is for the
+// probe's value, not the step's), and narrows what the probe at the other end found
+export function learnRanges(state, motion, message, body = state.body, only = null) {
   const schema = state.motions.find((m) => m.name === motion);
   if (!schema || !message) return;
+  const intersect = only !== null;
   for (const { name, lo, hi } of rangesInMessage(message, schema)) {
+    if (only !== null && name !== only) continue;
     const k = key(body, motion, name);
     const old = state.ranges.get(k);
     if (intersect && old && Math.max(old.lo, lo) <= Math.min(old.hi, hi)) {
@@ -85,6 +88,7 @@ export function probeRequests(state, step, schema) {
       out.push({
         request: { motion: step.motion, parameters, body, fps: state.fps },
         body,
+        name: spec.name,
         done: () => state.probed.add(k),
       });
     }

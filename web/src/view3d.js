@@ -8,6 +8,38 @@ import { bones, clipAccess, point } from './api.js';
 const BACKGROUND = 0xdfe6ee;
 const UP = new THREE.Vector3(0, 1, 0);
 
+// a lit sphere, for MeshMatcapMaterial: bright toward the upper left, darker at the rim
+function matcapTexture() {
+  const size = 128;
+  const c = document.createElement('canvas');
+  c.width = c.height = size;
+  const g = c.getContext('2d');
+  const shade = g.createRadialGradient(size * 0.38, size * 0.3, size * 0.04, size * 0.5, size * 0.5, size * 0.52);
+  shade.addColorStop(0, '#ffffff');
+  shade.addColorStop(0.45, '#e4e4e4');
+  shade.addColorStop(0.85, '#a6a6a6');
+  shade.addColorStop(1, '#7a7a7a');
+  g.fillStyle = shade;
+  g.fillRect(0, 0, size, size);
+  const t = new THREE.CanvasTexture(c);
+  t.colorSpace = THREE.SRGBColorSpace;
+  return t;
+}
+
+// whether WebGL runs on the CPU (asked of a throwaway context, before the real one is made)
+function softwareGpu() {
+  try {
+    const gl = document.createElement('canvas').getContext('webgl2');
+    if (!gl) return true;
+    const info = gl.getExtension('WEBGL_debug_renderer_info');
+    const name = info ? String(gl.getParameter(info.UNMASKED_RENDERER_WEBGL)) : '';
+    gl.getExtension('WEBGL_lose_context')?.loseContext();
+    return /swiftshader|llvmpipe|softpipe|software/i.test(name);
+  } catch {
+    return true;
+  }
+}
+
 // empties a group and frees the GPU buffers of the geometries it made (the shared unit shapes
 // of the figure are not in these groups)
 function disposeGroup(group) {
@@ -32,7 +64,9 @@ function radiusOf(segment, to) {
 export class View3D {
   constructor(canvas) {
     this.canvas = canvas;
-    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+    // multisampling only on a real GPU: on a software one (SwiftShader, llvmpipe: headless
+    // browsers, remote desktops) it triples the cost of a picture
+    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: !softwareGpu(), preserveDrawingBuffer: false });
     this.renderer.setPixelRatio(1);
     this.scene = new THREE.Scene();
     this.scene.background = new THREE.Color(BACKGROUND);
@@ -42,11 +76,7 @@ export class View3D {
     this.controls.target.set(0, 0.9, 0);
     this.controls.addEventListener('change', () => this.render());
 
-    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x8d8d8d, 1.6));
-    const sun = new THREE.DirectionalLight(0xffffff, 2.2);
-    sun.position.set(3, 6, 4);
-    this.scene.add(sun);
-    const floor = new THREE.Mesh(new THREE.PlaneGeometry(60, 60), new THREE.MeshStandardMaterial({ color: 0xcfd6de, roughness: 1 }));
+    const floor = new THREE.Mesh(new THREE.PlaneGeometry(60, 60), new THREE.MeshBasicMaterial({ color: 0xc8d0d9 }));
     floor.rotation.x = -Math.PI / 2;
     floor.position.y = -0.001;
     this.scene.add(floor);
@@ -57,22 +87,32 @@ export class View3D {
     this.sceneObjects = new THREE.Group();
     this.overlays = new THREE.Group();
     this.scene.add(this.body, this.sceneObjects, this.overlays);
+    // shaded by a matcap (a lit sphere drawn once, below) rather than by lights: the same look
+    // of light from above and in front, with a shader a software GPU compiles and runs quickly
+    const matcap = matcapTexture();
     this.materials = {
-      left: new THREE.MeshStandardMaterial({ color: 0x3b6fb6, roughness: 0.55 }),
-      right: new THREE.MeshStandardMaterial({ color: 0xc0573a, roughness: 0.55 }),
-      trunk: new THREE.MeshStandardMaterial({ color: 0x8a94a3, roughness: 0.55 }),
-      head: new THREE.MeshStandardMaterial({ color: 0xe0b694, roughness: 0.6 }),
-      com: new THREE.MeshStandardMaterial({ color: 0xe02020, emissive: 0x400000 }),
-      contact: new THREE.MeshStandardMaterial({ color: 0x1e9e4a, emissive: 0x0a3a1a }),
-      blocking: new THREE.MeshStandardMaterial({ color: 0x8c7a66, roughness: 0.9 }),
-      overhead: new THREE.MeshStandardMaterial({ color: 0x6b8fa8, roughness: 0.7, transparent: true, opacity: 0.75 }),
-      chair: new THREE.MeshStandardMaterial({ color: 0x9a6a3a, roughness: 0.8 }),
+      left: new THREE.MeshMatcapMaterial({ matcap, color: 0x3b6fb6 }),
+      right: new THREE.MeshMatcapMaterial({ matcap, color: 0xc0573a }),
+      trunk: new THREE.MeshMatcapMaterial({ matcap, color: 0x8a94a3 }),
+      head: new THREE.MeshMatcapMaterial({ matcap, color: 0xe0b694 }),
+      com: new THREE.MeshMatcapMaterial({ matcap, color: 0xe02020 }),
+      contact: new THREE.MeshMatcapMaterial({ matcap, color: 0x1e9e4a }),
+      blocking: new THREE.MeshMatcapMaterial({ matcap, color: 0x8c7a66 }),
+      overhead: new THREE.MeshMatcapMaterial({ matcap, color: 0x6b8fa8, transparent: true, opacity: 0.75 }),
+      chair: new THREE.MeshMatcapMaterial({ matcap, color: 0x9a6a3a }),
     };
     this.unitCylinder = new THREE.CylinderGeometry(1, 1, 1, 14);
     this.unitSphere = new THREE.SphereGeometry(1, 16, 12);
     this.contactDisc = new THREE.CylinderGeometry(0.04, 0.04, 0.006, 16);
     this.shape = null;
     this.clipChairs = new THREE.Group();
+    // compile the shaders now, while the first clip is on its way (a software GPU takes long)
+    const warm = new THREE.Group();
+    for (const m of Object.values(this.materials)) warm.add(new THREE.Mesh(this.unitSphere, m));
+    warm.add(new THREE.Line(new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ color: 0xe02020 })));
+    this.scene.add(warm);
+    this.renderer.compile(this.scene, this.camera);
+    this.scene.remove(warm);
     this.showCom = true;
     this.showContacts = true;
     this.clip = null;
@@ -96,17 +136,17 @@ export class View3D {
     this.clip = clip;
     this.access = clipAccess(clip);
     const shape = `${clip.skeleton.joints.join(',')}|${clip.skeleton.sites.join(',')}|${clip.skeleton.parents.join(',')}`;
+    // the clip's own chairs (stand-up, sit-down) when no scene is drawn
+    disposeGroup(this.clipChairs);
     if (shape !== this.shape) {
       this.shape = shape;
       this.buildFigure(clip);
     }
-    // the clip's own chairs (stand-up, sit-down) when no scene is drawn
-    disposeGroup(this.clipChairs);
     if (!this.sceneData) {
       for (const c of clip.chairs) this.clipChairs.add(this.chairMesh(c.seat_front, c.depth, c.width, c.facing, c.seat_front[1], 0.4));
     }
     if (reframe) this.reframe();
-    this.setFrame(Math.min(this.frame, clip.frame_count - 1));
+    // drawn by the next setFrame (the page draws every view once per new clip)
   }
 
   buildFigure(clip) {

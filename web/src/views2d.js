@@ -19,6 +19,10 @@ export const COLORS = {
   path: '#e67300', cursor: '#d900d9', text: '#1a1a1a', muted: '#6b6b6b', background: '#fbfcfd',
 };
 
+// small canvases drawn by the CPU: a GPU-backed 2D canvas costs more in flushes and copies than
+// it saves here, and far more on a software GPU
+const CANVAS = { willReadFrequently: true };
+
 function sideOf(segment) {
   return /^l_/.test(segment) ? 'left' : /^r_/.test(segment) ? 'right' : 'trunk';
 }
@@ -117,7 +121,7 @@ export class Views2D {
     this.topLayer = this.drawTopLayer();
     this.angleLayer = this.drawCurvesLayer(this.canvases.angles, Object.entries(angles), 'deg');
     this.comLayer = this.drawCurvesLayer(this.canvases.com, Object.entries(com), 'm');
-    this.drawAll(Math.min(this.frame, clip.frame_count - 1));
+    // drawn by the next setFrame (the page draws every view once per new clip)
   }
 
   drawAll(frame) {
@@ -155,7 +159,7 @@ export class Views2D {
 
   sideLayer(motion) {
     if (this.sideLayers.has(motion)) return this.sideLayers.get(motion);
-    const canvas = layer(this.canvases.side), ctx = canvas.getContext('2d');
+    const canvas = layer(this.canvases.side), ctx = canvas.getContext('2d', CANVAS);
     clear(ctx);
     const m = this.sideMap;
     ctx.strokeStyle = COLORS.axis;
@@ -181,7 +185,7 @@ export class Views2D {
   }
 
   drawSide() {
-    const canvas = this.canvases.side, ctx = canvas.getContext('2d');
+    const canvas = this.canvases.side, ctx = canvas.getContext('2d', CANVAS);
     ctx.setTransform(1, 0, 0, 1, 0, 0);
     ctx.drawImage(this.sideLayer(this.clip.frames.motion[this.frame]), 0, 0);
     const m = this.sideMap;
@@ -195,7 +199,7 @@ export class Views2D {
   }
 
   drawTopLayer() {
-    const canvas = layer(this.canvases.top), ctx = canvas.getContext('2d');
+    const canvas = layer(this.canvases.top), ctx = canvas.getContext('2d', CANVAS);
     clear(ctx);
     const m = this.topMap;
     const X = (x) => m.x(x), Z = (z) => m.y(z);
@@ -208,7 +212,7 @@ export class Views2D {
     const zs = [Math.ceil((0 - m.y(0)) / m.s), Math.floor((canvas.height - m.y(0)) / m.s)];
     for (let x = xs[0]; x <= xs[1]; x += 1) {
       ctx.beginPath(); ctx.moveTo(X(x), 0); ctx.lineTo(X(x), canvas.height); ctx.stroke();
-      ctx.fillText(String(x), X(x) + 2, 22);
+      ctx.fillText(String(x), X(x) + 2, 26);
     }
     for (let z = zs[0]; z <= zs[1]; z += 1) {
       ctx.beginPath(); ctx.moveTo(0, Z(z)); ctx.lineTo(canvas.width, Z(z)); ctx.stroke();
@@ -310,7 +314,7 @@ export class Views2D {
   }
 
   drawTop() {
-    const canvas = this.canvases.top, ctx = canvas.getContext('2d');
+    const canvas = this.canvases.top, ctx = canvas.getContext('2d', CANVAS);
     ctx.setTransform(1, 0, 0, 1, 0, 0);
     ctx.drawImage(this.topLayer, 0, 0);
     const m = this.topMap, a = this.access;
@@ -324,7 +328,7 @@ export class Views2D {
   }
 
   drawCurvesLayer(canvas, series, unit) {
-    const out = layer(canvas), ctx = out.getContext('2d');
+    const out = layer(canvas), ctx = out.getContext('2d', CANVAS);
     clear(ctx);
     out.cursor = null;
     const n = this.clip.frame_count;
@@ -393,7 +397,7 @@ export class Views2D {
   }
 
   drawCursor(canvas, source) {
-    const ctx = canvas.getContext('2d');
+    const ctx = canvas.getContext('2d', CANVAS);
     ctx.setTransform(1, 0, 0, 1, 0, 0);
     ctx.drawImage(source, 0, 0);
     const { X, T, h } = source.cursor, x = X(this.frame);

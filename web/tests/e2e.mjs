@@ -1,6 +1,7 @@
 // End-to-end tests of the page in real headless Chromium (Debian's chromium, driven by
 // playwright-core). Starts the server, loads the page and checks what a user sees and does.
 //   node web/tests/e2e.mjs --server BIN [--server-arg ARG ...] [--web-dir DIR] [--chromium PATH] [--artifacts DIR]
+//                          [--imhap BIN (for `imhap render`; default the server)] [--accept-encoding VALUE]
 // BIN is a program that serves the web app on a free port and prints "... http://HOST:PORT/"
 // (tests/view/serve_host, or `imhap serve --port 0`). Prints "e2e: N passed, M failed".
 import { spawn, spawnSync } from 'node:child_process';
@@ -18,6 +19,7 @@ for (let i = 2; i < process.argv.length; i += 1) {
   if (a === '--server') { args.server = v; i += 1; }
   else if (a === '--server-arg') { args.serverArgs.push(v); i += 1; }
   else if (a === '--imhap') { args.imhap = v; i += 1; }
+  else if (a === '--accept-encoding') { args.acceptEncoding = v; i += 1; }
   else if (a === '--web-dir') { args.webDir = v; i += 1; }
   else if (a === '--chromium') { args.chromium = v; i += 1; }
   else if (a === '--artifacts') { args.artifacts = v; i += 1; }
@@ -76,7 +78,10 @@ try {
     // playwright gives the browser a fresh empty profile (--user-data-dir) of its own
 
   });
-  const context = await browser.newContext({ viewport: { width: 1400, height: 1100 }, acceptDownloads: true });
+  // --accept-encoding (off by default, for trying the page against a server that compresses
+  // slowly): the Accept-Encoding the browser sends
+  const context = await browser.newContext({ viewport: { width: 1400, height: 1100 }, acceptDownloads: true,
+    ...(args.acceptEncoding ? { extraHTTPHeaders: { 'Accept-Encoding': args.acceptEncoding } } : {}) });
   const page = await context.newPage();
   const consoleErrors = [];
   const outside = [];
@@ -120,6 +125,7 @@ try {
   await check('the page loads with no console errors', async () => {
     await page.goto(url);
     await idle();
+    await page.waitForFunction(() => window.imhap.state.timings.firstPicture !== null);
     timings.firstPicture = await page.evaluate(() => window.imhap.state.timings.firstPicture);
     await page.screenshot({ path: join(args.artifacts, 'page-loaded.png'), fullPage: true });
     const motions = await page.locator('#add-motion option').count();
@@ -180,10 +186,21 @@ try {
   });
 
 
-  await check(`the first picture comes in under ${BUDGET.firstPicture} ms`, async () => {
-    assert(Number.isFinite(timings.firstPicture), `no first picture time: ${timings.firstPicture}`);
-    console.log(`  first picture ${timings.firstPicture.toFixed(0)} ms after the navigation started`);
-    assert(timings.firstPicture < BUDGET.firstPicture, `first picture after ${timings.firstPicture.toFixed(0)} ms`);
+  await check(`the first picture comes in under ${BUDGET.firstPicture} ms (median of 3 loads, each with an empty cache)`, async () => {
+    const loads = [timings.firstPicture];
+    for (let i = 0; i < 2; i += 1) {
+      const fresh = await browser.newContext({ viewport: { width: 1400, height: 1100 },
+        ...(args.acceptEncoding ? { extraHTTPHeaders: { 'Accept-Encoding': args.acceptEncoding } } : {}) });
+      const p = await fresh.newPage();
+      await p.goto(url);
+      await p.waitForFunction(() => window.imhap && window.imhap.state.timings.firstPicture !== null, null, { timeout: 30000 });
+      loads.push(await p.evaluate(() => window.imhap.state.timings.firstPicture));
+      await fresh.close();
+    }
+    timings.firstPictures = loads;
+    assert(loads.every(Number.isFinite), `no first picture time: ${loads}`);
+    console.log(`  first picture ${loads.map((t) => t.toFixed(0)).join(', ')} ms after the navigation started (median ${median(loads).toFixed(0)})`);
+    assert(median(loads) < BUDGET.firstPicture, `first picture after ${median(loads).toFixed(0)} ms`);
   });
 
   await check(`a parameter change draws a new 3D picture in under ${BUDGET.parameterChange} ms (median of 7)`, async () => {
@@ -198,8 +215,9 @@ try {
         window.__changedAt = performance.now();
         el.dispatchEvent(new Event('input', { bubbles: true }));
       }, value);
-      await page.waitForFunction((g) => window.imhap.state.generation > g && window.imhap.idle, before, { timeout: 30000 });
-      const r = await page.evaluate(() => ({ ms: window.imhap.state.timings.lastPicture - window.__changedAt, error: window.imhap.state.error?.message,
+      await page.waitForFunction((g) => window.imhap.state.generation > g && window.imhap.idle &&
+        window.imhap.state.timings.presented?.generation === window.imhap.state.generation, before, { timeout: 30000 });
+      const r = await page.evaluate(() => ({ ms: window.imhap.state.timings.presented.at - window.__changedAt, error: window.imhap.state.error?.message,
         value: window.imhap.state.clip.motions[0].parameters.find((p) => p.name === 'chair_height').value }));
       assert(!r.error && Math.abs(r.value - value) < 1e-9, `change ${i}: ${JSON.stringify(r)}`);
       spent.push(r.ms);
@@ -482,7 +500,8 @@ try {
       const g = await generation();
       await page.evaluate((t) => { window.__changedAt = performance.now(); window.imhap.loadFile(t, 'office.json'); }, text);
       await afterChange(g);
-      const r = await page.evaluate(() => ({ ms: window.imhap.state.timings.lastPicture - window.__changedAt, error: window.imhap.state.error?.message, planned: window.imhap.state.plan?.motions.length }));
+      await page.waitForFunction(() => window.imhap.state.timings.presented?.generation === window.imhap.state.generation);
+      const r = await page.evaluate(() => ({ ms: window.imhap.state.timings.presented.at - window.__changedAt, error: window.imhap.state.error?.message, planned: window.imhap.state.plan?.motions.length }));
       assert(!r.error && r.planned > 3, JSON.stringify(r));
       spent.push(r.ms);
     }
