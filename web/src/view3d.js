@@ -26,18 +26,27 @@ function matcapTexture() {
   return t;
 }
 
-// whether WebGL runs on the CPU (asked of a throwaway context, before the real one is made)
-function softwareGpu() {
+// a renderer, multisampled only on a hardware GPU: on a software one (SwiftShader, llvmpipe:
+// headless browsers, remote desktops) multisampling triples the cost of a picture. The first
+// renderer is made without it and asked; only a hardware GPU pays for a second one.
+function makeRenderer(canvas) {
+  const plain = new THREE.WebGLRenderer({ canvas, antialias: false });
+  let name = '';
   try {
-    const gl = document.createElement('canvas').getContext('webgl2');
-    if (!gl) return true;
+    const gl = plain.getContext();
     const info = gl.getExtension('WEBGL_debug_renderer_info');
-    const name = info ? String(gl.getParameter(info.UNMASKED_RENDERER_WEBGL)) : '';
-    gl.getExtension('WEBGL_lose_context')?.loseContext();
-    return /swiftshader|llvmpipe|softpipe|software/i.test(name);
+    name = info ? String(gl.getParameter(info.UNMASKED_RENDERER_WEBGL)) : '';
   } catch {
-    return true;
+    name = '';
   }
+  if (name === '' || /swiftshader|llvmpipe|softpipe|software/i.test(name)) return plain;
+  plain.dispose();
+  plain.forceContextLoss();
+  const fresh = document.createElement('canvas');
+  fresh.id = canvas.id;
+  fresh.setAttribute('aria-label', canvas.getAttribute('aria-label') || '');
+  canvas.replaceWith(fresh);
+  return new THREE.WebGLRenderer({ canvas: fresh, antialias: true });
 }
 
 // empties a group and frees the GPU buffers of the geometries it made (the shared unit shapes
@@ -63,10 +72,8 @@ function radiusOf(segment, to) {
 
 export class View3D {
   constructor(canvas) {
-    this.canvas = canvas;
-    // multisampling only on a real GPU: on a software one (SwiftShader, llvmpipe: headless
-    // browsers, remote desktops) it triples the cost of a picture
-    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: !softwareGpu(), preserveDrawingBuffer: false });
+    this.renderer = makeRenderer(canvas);
+    this.canvas = canvas = this.renderer.domElement;
     this.renderer.setPixelRatio(1);
     this.scene = new THREE.Scene();
     this.scene.background = new THREE.Color(BACKGROUND);

@@ -175,6 +175,25 @@ export class Views2D {
       ctx.fillStyle = o.kind === 'overhead' ? 'rgba(107,143,168,0.35)' : 'rgba(140,122,102,0.25)';
       ctx.fillRect(m.x(lo), m.y(yy + o.size[1]), (hi - lo) * m.s, o.size[1] * m.s);
     }
+    // chairs: the seat from the floor to its height over its extent along the start heading
+    const seats = this.scene
+      ? (this.scene.chairs || []).map((c) => {
+        const f = ((c.facing || 0) * Math.PI) / 180, d = c.seat_depth ?? 0.42, w = c.seat_width ?? 0.45;
+        return { cx: c.position[0], cz: c.position[1], f, d, w, h: c.seat_height ?? 0.45 };
+      })
+      : this.clip.chairs.map((c) => ({ cx: c.seat_front[0] - (Math.sin(c.facing) * c.depth) / 2, cz: c.seat_front[2] - (Math.cos(c.facing) * c.depth) / 2,
+        f: c.facing, d: c.depth, w: c.width, h: c.seat_front[1] }));
+    for (const c of seats) {
+      const cs = Math.cos(c.f), sn = Math.sin(c.f);
+      const us = [[-1, -1], [1, -1], [1, 1], [-1, 1]].map(([i, k]) => {
+        const dx = (i * c.w) / 2, dz = (k * c.d) / 2;
+        return this.project([c.cx + dx * cs + dz * sn, 0, c.cz - dx * sn + dz * cs])[0];
+      });
+      const lo = Math.min(...us), hi = Math.max(...us);
+      ctx.fillStyle = '#d9d5d0'; ctx.strokeStyle = '#6e6760';
+      ctx.fillRect(m.x(lo), m.y(c.h), (hi - lo) * m.s, c.h * m.s);
+      ctx.strokeRect(m.x(lo), m.y(c.h), (hi - lo) * m.s, c.h * m.s);
+    }
     for (const k of this.clip.keyframes) if (k.motion === motion) this.figure(ctx, m, k.frame, 0.22);
     ctx.fillStyle = '#333';
     ctx.font = '10px sans-serif';
