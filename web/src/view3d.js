@@ -83,13 +83,6 @@ export class View3D {
     this.controls.target.set(0, 0.9, 0);
     this.controls.addEventListener('change', () => this.render());
 
-    const floor = new THREE.Mesh(new THREE.PlaneGeometry(60, 60), new THREE.MeshBasicMaterial({ color: 0xc8d0d9 }));
-    floor.rotation.x = -Math.PI / 2;
-    floor.position.y = -0.001;
-    this.scene.add(floor);
-    this.grid = new THREE.GridHelper(40, 80, 0x7b8794, 0xa9b3be);
-    this.scene.add(this.grid);
-
     this.body = new THREE.Group();
     this.sceneObjects = new THREE.Group();
     this.overlays = new THREE.Group();
@@ -107,16 +100,30 @@ export class View3D {
       blocking: new THREE.MeshMatcapMaterial({ matcap, color: 0x8c7a66 }),
       overhead: new THREE.MeshMatcapMaterial({ matcap, color: 0x6b8fa8, transparent: true, opacity: 0.75 }),
       chair: new THREE.MeshMatcapMaterial({ matcap, color: 0x9a6a3a }),
+      // the floor: unlit (it covers most of the picture, the cheapest shader)
+      floor: new THREE.MeshBasicMaterial({ color: 0xc8d0d9 }),
+      // the grid's and the CoM line's: the same shader (a software GPU compiles each one it meets)
+      line: new THREE.LineBasicMaterial({ vertexColors: true }),
     };
+    const floor = new THREE.Mesh(new THREE.PlaneGeometry(60, 60), this.materials.floor);
+    floor.rotation.x = -Math.PI / 2;
+    floor.position.y = -0.001;
+    this.scene.add(floor);
+    this.grid = new THREE.GridHelper(40, 80, 0x7b8794, 0xa9b3be);
+    this.grid.material = this.materials.line;
+    this.scene.add(this.grid);
     this.unitCylinder = new THREE.CylinderGeometry(1, 1, 1, 14);
     this.unitSphere = new THREE.SphereGeometry(1, 16, 12);
     this.contactDisc = new THREE.CylinderGeometry(0.04, 0.04, 0.006, 16);
     this.shape = null;
     this.clipChairs = new THREE.Group();
-    // compile the shaders now, while the first clip is on its way (a software GPU takes long)
+    // compile and link the shaders now, while the first clip is on its way (the scene's
+    // translucent material waits for a scene)
     const warm = new THREE.Group();
-    for (const m of Object.values(this.materials)) warm.add(new THREE.Mesh(this.unitSphere, m));
-    warm.add(new THREE.Line(new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ color: 0xe02020 })));
+    for (const m of Object.values(this.materials)) {
+      if (m.isMeshMatcapMaterial && !m.transparent) warm.add(new THREE.Mesh(this.unitSphere, m));
+    }
+    warm.add(new THREE.Mesh(this.unitSphere, this.materials.floor));
     this.scene.add(warm);
     this.renderer.compile(this.scene, this.camera);
     this.scene.remove(warm);
@@ -178,7 +185,8 @@ export class View3D {
     this.comMarker.scale.setScalar(0.035);
     const line = new THREE.BufferGeometry();
     line.setAttribute('position', new THREE.Float32BufferAttribute(new Float32Array(6), 3));
-    this.comLine = new THREE.Line(line, new THREE.LineBasicMaterial({ color: 0xe02020 }));
+    line.setAttribute('color', new THREE.Float32BufferAttribute([0.88, 0.13, 0.13, 0.88, 0.13, 0.13], 3));
+    this.comLine = new THREE.Line(line, this.materials.line);
     this.comLine.frustumCulled = false;
     this.overlays.add(this.comMarker, this.comLine);
     this.contactMarkers = clip.skeleton.sites.map(() => {
