@@ -17,11 +17,20 @@ if(IMHAP_NODE)
   set_tests_properties(Web.PlaybackCases PROPERTIES SKIP_RETURN_CODE 77)
 endif()
 find_program(IMHAP_CHROMIUM NAMES chromium chromium-browser PATHS /usr/bin NO_DEFAULT_PATH)
+# the browser test also times the page against issue 12's budgets (first picture 1.5 s, a
+# parameter change 150 ms, the office plan 300 ms); a sanitizer build's server is slower, so it
+# gets 3 times the budgets
+if(IMHAP_SANITIZE)
+  set(web_budget_scale 3)
+else()
+  set(web_budget_scale 1)
+endif()
 if(IMHAP_NODE AND IMHAP_CHROMIUM AND EXISTS "${web_modules}/playwright-core" AND EXISTS "${web_modules}/three")
   add_test(NAME Web.EndToEnd
            COMMAND ${IMHAP_NODE} ${PROJECT_SOURCE_DIR}/web/tests/e2e.mjs
                    --server $<TARGET_FILE:imhap> --server-arg serve --server-arg --port --server-arg 0
                    --server-arg --web-dir --server-arg ${PROJECT_SOURCE_DIR}/web --web-dir ${PROJECT_SOURCE_DIR}/web
-                   --chromium ${IMHAP_CHROMIUM} --artifacts ${CMAKE_CURRENT_BINARY_DIR}/web-e2e)
+                   --chromium ${IMHAP_CHROMIUM} --artifacts ${CMAKE_CURRENT_BINARY_DIR}/web-e2e
+                   --budget-scale ${web_budget_scale})
   set_tests_properties(Web.EndToEnd PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "e2e: [0-9]+ passed, 0 failed")
 endif()

@@ -2,6 +2,7 @@
 // playwright-core). Starts the server, loads the page and checks what a user sees and does.
 //   node web/tests/e2e.mjs --server BIN [--server-arg ARG ...] [--web-dir DIR] [--chromium PATH] [--artifacts DIR]
 //                          [--imhap BIN (for `imhap render`; default the server)] [--accept-encoding VALUE]
+//                          [--budget-scale N (the timing budgets times N)]
 // BIN is a program that serves the web app on a free port and prints "... http://HOST:PORT/"
 // (tests/view/serve_host, or `imhap serve --port 0`). Prints "e2e: N passed, M failed".
 import { spawn, spawnSync } from 'node:child_process';
@@ -20,6 +21,7 @@ for (let i = 2; i < process.argv.length; i += 1) {
   else if (a === '--server-arg') { args.serverArgs.push(v); i += 1; }
   else if (a === '--imhap') { args.imhap = v; i += 1; }
   else if (a === '--accept-encoding') { args.acceptEncoding = v; i += 1; }
+  else if (a === '--budget-scale') { args.budgetScale = Number(v); i += 1; }
   else if (a === '--web-dir') { args.webDir = v; i += 1; }
   else if (a === '--chromium') { args.chromium = v; i += 1; }
   else if (a === '--artifacts') { args.artifacts = v; i += 1; }
@@ -49,7 +51,9 @@ const results = [];
 // the judged budgets (issue 12): first picture, a parameter change to a new 3D picture, the
 // office plan; measured in the page (performance.now(): from the navigation's start, and from the
 // change to the drawn picture)
-const BUDGET = { firstPicture: 1500, parameterChange: 150, officePlan: 300 };
+// (--budget-scale N multiplies them: a sanitizer build's server is slower)
+const scale = Number.isFinite(args.budgetScale) && args.budgetScale > 0 ? args.budgetScale : 1;
+const BUDGET = { firstPicture: 1500 * scale, parameterChange: 150 * scale, officePlan: 300 * scale };
 const timings = {};
 const median = (v) => [...v].sort((a, b) => a - b)[Math.floor(v.length / 2)];
 async function check(name, fn) {
