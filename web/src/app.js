@@ -456,6 +456,7 @@ function renderSequence() {
 function moveStep(i, d) {
   const j = i + d;
   if (j < 0 || j >= state.steps.length) return;
+  stepsChanged();
   [state.steps[i], state.steps[j]] = [state.steps[j], state.steps[i]];
   state.selected = j;
   renderAll();
@@ -464,6 +465,7 @@ function moveStep(i, d) {
 
 function removeStep(i) {
   if (state.steps.length <= 1) return;
+  stepsChanged();
   state.steps.splice(i, 1);
   state.selected = Math.min(state.selected, state.steps.length - 1);
   renderAll();
@@ -471,11 +473,20 @@ function removeStep(i) {
 }
 
 function addStep(motion) {
+  stepsChanged();
   state.steps.push({ motion, parameters: {} });
   state.selected = state.steps.length - 1;
   state.reframeNext = true;
   renderAll();
   regenerate();
+}
+
+// the steps changed place: the marks of the last answer no longer fit them; the next answer
+// brings its own
+function stepsChanged() {
+  state.stepErrors = new Map();
+  state.drawnSteps = [];
+  if (state.error && state.error.step !== null) state.error = null;
 }
 
 function renderAll() {
@@ -535,6 +546,7 @@ function loadFile(text, name) {
   }
   state.selected = 0;
   state.reframeNext = true;
+  stepsChanged();
   syncInputs();
   renderAll();
   regenerate();
