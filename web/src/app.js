@@ -136,7 +136,7 @@ async function regenerate(firstAnswer = null) {
     if (state.error) {
       const e = state.error;
       const left = stepErrors.size > 1 ? ` (and ${stepErrors.size - 1} more step${stepErrors.size > 2 ? 's' : ''})` : '';
-      setStatus(`step ${e.step + 1} (${state.steps[e.step].motion}) left out${left}: ${e.message}`, true);
+      setStatus(`step ${e.step + 1} (${state.steps[e.step]?.motion ?? '?'}) left out${left}: ${e.message}`, true);
     } else {
       setStatus(`${clip.motions.length} motions, ${clip.frame_count} frames, ${clip.duration.toFixed(3)} s — ${ms} ms`);
     }
