@@ -15,6 +15,14 @@ if(IMHAP_NODE)
            COMMAND ${IMHAP_NODE} ${PROJECT_SOURCE_DIR}/web/tests/playback_cases.mjs
                    ${PROJECT_SOURCE_DIR}/tests/data/playback_cases.json)
   set_tests_properties(Web.PlaybackCases PROPERTIES SKIP_RETURN_CODE 77)
+  # the page's reading of the library's range messages (the body-aware sliders)
+  add_test(NAME Web.RangeMessages COMMAND ${IMHAP_NODE} ${PROJECT_SOURCE_DIR}/web/tests/ranges_cases.mjs)
+  # the page's curves against `imhap render`'s angle definitions, on clips imhap generates
+  add_test(NAME Web.CurvesAsRender
+           COMMAND ${IMHAP_NODE} ${PROJECT_SOURCE_DIR}/web/tests/curves_cases.mjs --imhap $<TARGET_FILE:imhap>
+                   --source ${PROJECT_SOURCE_DIR} --out ${CMAKE_CURRENT_BINARY_DIR}/web-curves)
+  set_tests_properties(Web.RangeMessages PROPERTIES PASS_REGULAR_EXPRESSION "ranges: [0-9]+ passed, 0 failed")
+  set_tests_properties(Web.CurvesAsRender PROPERTIES PASS_REGULAR_EXPRESSION "curves: [0-9]+ passed, 0 failed")
 endif()
 find_program(IMHAP_CHROMIUM NAMES chromium chromium-browser PATHS /usr/bin NO_DEFAULT_PATH)
 # the browser test also times the page against issue 12's budgets (first picture 1.5 s, a
