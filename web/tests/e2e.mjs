@@ -48,6 +48,7 @@ function startServer() {
 }
 
 const results = [];
+const JSON_POST = { 'Content-Type': 'application/json' };  // the server serves JSON posts only
 // the judged budgets (issue 12): first picture, a parameter change to a new 3D picture, the
 // office plan; measured in the page (performance.now(): from the navigation's start, and from the
 // change to the drawn picture)
@@ -294,7 +295,7 @@ try {
       steps[0].parameters.chair_height = 5;
       return { sequence: steps, body: window.imhap.state.body, fps: window.imhap.state.fps, insert_transitions: true };
     });
-    const expected = await (await fetch(`${url}api/generate`, { method: 'POST', body: JSON.stringify(request) })).json();
+    const expected = await (await fetch(`${url}api/generate`, { method: 'POST', headers: JSON_POST, body: JSON.stringify(request) })).json();
     const number = page.locator('.field[data-name="chair_height"] input[type=number]');
     provoked = true;
     await number.fill('5');
@@ -343,7 +344,7 @@ try {
   const canvasPng = async (id) => decodePng(Buffer.from((await canvasData(id)).split(',')[1], 'base64'));
   const exportClip = async (name) => {
     const request = await page.evaluate(() => window.imhap.exportRequest());
-    const answer = await fetch(`${url}api/export?format=json`, { method: 'POST', body: JSON.stringify(request) });
+    const answer = await fetch(`${url}api/export?format=json`, { method: 'POST', headers: JSON_POST, body: JSON.stringify(request) });
     assert(answer.ok, `export: ${answer.status}`);
     const file = join(args.artifacts, name);
     writeFileSync(file, Buffer.from(await answer.arrayBuffer()));
@@ -422,7 +423,7 @@ try {
   await check('sliders span what this body can do (the library\'s own range)', async () => {
     await loadSequence({ body: 'child', fps: 60, sequence: [{ motion: 'walk', steps: 2 }] }, 'child-walk.json');
     await idle();
-    const answer = await (await fetch(`${url}api/generate`, { method: 'POST',
+    const answer = await (await fetch(`${url}api/generate`, { method: 'POST', headers: JSON_POST,
       body: JSON.stringify({ motion: 'walk', parameters: { steps: 2, step_length: 1.5 }, body: 'child', fps: 60 }) })).json();
     const m = /step_length works[^[]*\[([\d.]+), ([\d.]+)\]/.exec(answer.error || '');
     assert(m, `the API names no range: ${answer.error}`);
@@ -444,7 +445,7 @@ try {
       sequence: [{ motion: 'stand-up' }, { motion: 'walk', steps: 2 }, { motion: 'squat' }] }, 'three-steps.json');
     await page.locator('#sequence-list li[data-index="1"]').click();
     provoked = true;
-    const expected = await (await fetch(`${url}api/generate`, { method: 'POST', body: JSON.stringify({ body: 'adult-male', fps: 60, insert_transitions: true,
+    const expected = await (await fetch(`${url}api/generate`, { method: 'POST', headers: JSON_POST, body: JSON.stringify({ body: 'adult-male', fps: 60, insert_transitions: true,
       sequence: [{ motion: 'stand-up', parameters: {} }, { motion: 'walk', parameters: { steps: 2, step_length: 1.5 } }, { motion: 'squat', parameters: {} }] }) })).json();
     assert(expected.error && expected.step === 1, JSON.stringify(expected));
     let g = await generation();
