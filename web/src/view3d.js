@@ -6,6 +6,55 @@ import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { bones, clipAccess, point } from './api.js';
 
 const BACKGROUND = 0xdfe6ee;
+const UP = new THREE.Vector3(0, 1, 0);
+
+// a lit sphere, for MeshMatcapMaterial: bright toward the upper left, darker at the rim
+function matcapTexture() {
+  const size = 128;
+  const c = document.createElement('canvas');
+  c.width = c.height = size;
+  const g = c.getContext('2d');
+  const shade = g.createRadialGradient(size * 0.38, size * 0.3, size * 0.04, size * 0.5, size * 0.5, size * 0.52);
+  shade.addColorStop(0, '#ffffff');
+  shade.addColorStop(0.45, '#e4e4e4');
+  shade.addColorStop(0.85, '#a6a6a6');
+  shade.addColorStop(1, '#7a7a7a');
+  g.fillStyle = shade;
+  g.fillRect(0, 0, size, size);
+  const t = new THREE.CanvasTexture(c);
+  t.colorSpace = THREE.SRGBColorSpace;
+  return t;
+}
+
+// a renderer, multisampled only on a hardware GPU: on a software one (SwiftShader, llvmpipe:
+// headless browsers, remote desktops) multisampling triples the cost of a picture. The first
+// renderer is made without it and asked; only a hardware GPU pays for a second one.
+function makeRenderer(canvas) {
+  const plain = new THREE.WebGLRenderer({ canvas, antialias: false });
+  let name = '';
+  try {
+    const gl = plain.getContext();
+    const info = gl.getExtension('WEBGL_debug_renderer_info');
+    name = info ? String(gl.getParameter(info.UNMASKED_RENDERER_WEBGL)) : '';
+  } catch {
+    name = '';
+  }
+  if (name === '' || /swiftshader|llvmpipe|softpipe|software/i.test(name)) return plain;
+  plain.dispose();
+  plain.forceContextLoss();
+  const fresh = document.createElement('canvas');
+  fresh.id = canvas.id;
+  fresh.setAttribute('aria-label', canvas.getAttribute('aria-label') || '');
+  canvas.replaceWith(fresh);
+  return new THREE.WebGLRenderer({ canvas: fresh, antialias: true });
+}
+
+// empties a group and frees the GPU buffers of the geometries it made (the shared unit shapes
+// of the figure are not in these groups)
+function disposeGroup(group) {
+  group.traverse((o) => { if (o.geometry) o.geometry.dispose(); });
+  group.clear();
+}
 
 // segment radius (m) by the H-Anim segment the bone belongs to
 function radiusOf(segment, to) {
@@ -23,8 +72,8 @@ function radiusOf(segment, to) {
 
 export class View3D {
   constructor(canvas) {
-    this.canvas = canvas;
-    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+    this.renderer = makeRenderer(canvas);
+    this.canvas = canvas = this.renderer.domElement;
     this.renderer.setPixelRatio(1);
     this.scene = new THREE.Scene();
     this.scene.background = new THREE.Color(BACKGROUND);
@@ -34,38 +83,55 @@ export class View3D {
     this.controls.target.set(0, 0.9, 0);
     this.controls.addEventListener('change', () => this.render());
 
-    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x8d8d8d, 1.6));
-    const sun = new THREE.DirectionalLight(0xffffff, 2.2);
-    sun.position.set(3, 6, 4);
-    this.scene.add(sun);
-    const floor = new THREE.Mesh(new THREE.PlaneGeometry(60, 60), new THREE.MeshStandardMaterial({ color: 0xcfd6de, roughness: 1 }));
-    floor.rotation.x = -Math.PI / 2;
-    floor.position.y = -0.001;
-    this.scene.add(floor);
-    this.grid = new THREE.GridHelper(40, 80, 0x7b8794, 0xa9b3be);
-    this.scene.add(this.grid);
-
     this.body = new THREE.Group();
     this.sceneObjects = new THREE.Group();
     this.overlays = new THREE.Group();
     this.scene.add(this.body, this.sceneObjects, this.overlays);
+    // shaded by a matcap (a lit sphere drawn once, below) rather than by lights: the same look
+    // of light from above and in front, with a shader a software GPU compiles and runs quickly
+    const matcap = matcapTexture();
     this.materials = {
-      left: new THREE.MeshStandardMaterial({ color: 0x3b6fb6, roughness: 0.55 }),
-      right: new THREE.MeshStandardMaterial({ color: 0xc0573a, roughness: 0.55 }),
-      trunk: new THREE.MeshStandardMaterial({ color: 0x8a94a3, roughness: 0.55 }),
-      head: new THREE.MeshStandardMaterial({ color: 0xe0b694, roughness: 0.6 }),
-      com: new THREE.MeshStandardMaterial({ color: 0xe02020, emissive: 0x400000 }),
-      contact: new THREE.MeshStandardMaterial({ color: 0x1e9e4a, emissive: 0x0a3a1a }),
-      blocking: new THREE.MeshStandardMaterial({ color: 0x8c7a66, roughness: 0.9 }),
-      overhead: new THREE.MeshStandardMaterial({ color: 0x6b8fa8, roughness: 0.7, transparent: true, opacity: 0.75 }),
-      chair: new THREE.MeshStandardMaterial({ color: 0x9a6a3a, roughness: 0.8 }),
+      left: new THREE.MeshMatcapMaterial({ matcap, color: 0x3b6fb6 }),
+      right: new THREE.MeshMatcapMaterial({ matcap, color: 0xc0573a }),
+      trunk: new THREE.MeshMatcapMaterial({ matcap, color: 0x8a94a3 }),
+      head: new THREE.MeshMatcapMaterial({ matcap, color: 0xe0b694 }),
+      com: new THREE.MeshMatcapMaterial({ matcap, color: 0xe02020 }),
+      contact: new THREE.MeshMatcapMaterial({ matcap, color: 0x1e9e4a }),
+      blocking: new THREE.MeshMatcapMaterial({ matcap, color: 0x8c7a66 }),
+      overhead: new THREE.MeshMatcapMaterial({ matcap, color: 0x6b8fa8, transparent: true, opacity: 0.75 }),
+      chair: new THREE.MeshMatcapMaterial({ matcap, color: 0x9a6a3a }),
+      // the floor: unlit (it covers most of the picture, the cheapest shader)
+      floor: new THREE.MeshBasicMaterial({ color: 0xc8d0d9 }),
+      // the grid's and the CoM line's: the same shader (a software GPU compiles each one it meets)
+      line: new THREE.LineBasicMaterial({ vertexColors: true }),
     };
+    const floor = new THREE.Mesh(new THREE.PlaneGeometry(60, 60), this.materials.floor);
+    floor.rotation.x = -Math.PI / 2;
+    floor.position.y = -0.001;
+    this.scene.add(floor);
+    this.grid = new THREE.GridHelper(40, 80, 0x7b8794, 0xa9b3be);
+    this.grid.material = this.materials.line;
+    this.scene.add(this.grid);
     this.unitCylinder = new THREE.CylinderGeometry(1, 1, 1, 14);
     this.unitSphere = new THREE.SphereGeometry(1, 16, 12);
+    this.contactDisc = new THREE.CylinderGeometry(0.04, 0.04, 0.006, 16);
+    this.shape = null;
+    this.clipChairs = new THREE.Group();
+    // compile and link the shaders now, while the first clip is on its way (the scene's
+    // translucent material waits for a scene)
+    const warm = new THREE.Group();
+    for (const m of Object.values(this.materials)) {
+      if (m.isMeshMatcapMaterial && !m.transparent) warm.add(new THREE.Mesh(this.unitSphere, m));
+    }
+    warm.add(new THREE.Mesh(this.unitSphere, this.materials.floor));
+    this.scene.add(warm);
+    this.renderer.compile(this.scene, this.camera);
+    this.scene.remove(warm);
     this.showCom = true;
     this.showContacts = true;
     this.clip = null;
     this.frame = 0;
+    this.tmp = [new THREE.Vector3(), new THREE.Vector3(), new THREE.Vector3()];
     this.resize();
     new ResizeObserver(() => { this.resize(); this.render(); }).observe(canvas);
   }
@@ -77,9 +143,27 @@ export class View3D {
     this.camera.updateProjectionMatrix();
   }
 
+  // the figure's meshes are made once and moved every frame; a new clip of the same skeleton
+  // (every parameter change) reuses them, so nothing is allocated per clip or per frame but the
+  // clip's own chairs
   setClip(clip, { reframe = false } = {}) {
     this.clip = clip;
     this.access = clipAccess(clip);
+    const shape = `${clip.skeleton.joints.join(',')}|${clip.skeleton.sites.join(',')}|${clip.skeleton.parents.join(',')}`;
+    // the clip's own chairs (stand-up, sit-down) when no scene is drawn
+    disposeGroup(this.clipChairs);
+    if (shape !== this.shape) {
+      this.shape = shape;
+      this.buildFigure(clip);
+    }
+    if (!this.sceneData) {
+      for (const c of clip.chairs) this.clipChairs.add(this.chairMesh(c.seat_front, c.depth, c.width, c.facing, c.seat_front[1], 0.4));
+    }
+    if (reframe) this.reframe();
+    // drawn by the next setFrame (the page draws every view once per new clip)
+  }
+
+  buildFigure(clip) {
     this.bones = bones(clip);
     this.body.clear();
     this.meshes = this.bones.map((b) => {
@@ -99,22 +183,19 @@ export class View3D {
     this.overlays.clear();
     this.comMarker = new THREE.Mesh(this.unitSphere, this.materials.com);
     this.comMarker.scale.setScalar(0.035);
-    this.comLine = new THREE.Line(new THREE.BufferGeometry().setFromPoints([new THREE.Vector3(), new THREE.Vector3()]),
-      new THREE.LineBasicMaterial({ color: 0xe02020 }));
+    const line = new THREE.BufferGeometry();
+    line.setAttribute('position', new THREE.Float32BufferAttribute(new Float32Array(6), 3));
+    line.setAttribute('color', new THREE.Float32BufferAttribute([0.88, 0.13, 0.13, 0.88, 0.13, 0.13], 3));
+    this.comLine = new THREE.Line(line, this.materials.line);
+    this.comLine.frustumCulled = false;
     this.overlays.add(this.comMarker, this.comLine);
     this.contactMarkers = clip.skeleton.sites.map(() => {
-      const m = new THREE.Mesh(new THREE.CylinderGeometry(0.04, 0.04, 0.006, 16), this.materials.contact);
+      const m = new THREE.Mesh(this.contactDisc, this.materials.contact);
       this.overlays.add(m);
       return m;
     });
-    // the clip's own chairs (stand-up, sit-down) when no scene is drawn
     this.clipChairs = new THREE.Group();
-    if (!this.sceneData) {
-      for (const c of clip.chairs) this.clipChairs.add(this.chairMesh(c.seat_front, c.depth, c.width, c.facing, c.seat_front[1], 0.4));
-    }
     this.overlays.add(this.clipChairs);
-    if (reframe) this.reframe();
-    this.setFrame(Math.min(this.frame, clip.frame_count - 1));
   }
 
   chairMesh(front, depth, width, facing, seatHeight, backHeight) {
@@ -135,8 +216,9 @@ export class View3D {
 
   // the scene file's obstacles and chairs (docs/scenes.md; angles in degrees)
   setScene(scene) {
+    if (scene === this.sceneData) return;
     this.sceneData = scene;
-    this.sceneObjects.clear();
+    disposeGroup(this.sceneObjects);
     if (!scene) return;
     for (const o of scene.obstacles || []) {
       const m = new THREE.Mesh(new THREE.BoxGeometry(o.size[0], o.size[1], o.size[2]), this.materials[o.kind === 'overhead' ? 'overhead' : 'blocking']);
@@ -179,11 +261,11 @@ export class View3D {
     this.frame = frame;
     if (!this.clip) return;
     const a = this.access;
-    const up = new THREE.Vector3(0, 1, 0);
+    const up = UP, p = this.tmp[0], q = this.tmp[1], d = this.tmp[2];
     for (const { bone, cap, bone_def: b } of this.meshes) {
-      const p = new THREE.Vector3(...point(a, frame, b.from));
-      const q = new THREE.Vector3(...point(a, frame, b.to));
-      const d = q.clone().sub(p);
+      p.fromArray(point(a, frame, b.from));
+      q.fromArray(point(a, frame, b.to));
+      d.subVectors(q, p);
       const len = d.length();
       const r = bone.userData.radius;
       bone.position.copy(p).addScaledVector(d, 0.5);
@@ -192,12 +274,15 @@ export class View3D {
       cap.position.copy(q);
     }
     const skull = a.jointIndex('skullbase'), tip = a.siteIndex('skull_tip');
-    const s = new THREE.Vector3(...a.joint(frame, skull)), t = new THREE.Vector3(...a.site(frame, tip));
+    const s = p.fromArray(a.joint(frame, skull)), t = q.fromArray(a.site(frame, tip));
     this.head.position.copy(s).lerp(t, 0.55);
     this.head.scale.setScalar(Math.max(0.05, s.distanceTo(t) * 0.55));
     const c = a.com(frame);
     this.comMarker.position.set(c[0], c[1], c[2]);
-    this.comLine.geometry.setFromPoints([new THREE.Vector3(c[0], c[1], c[2]), new THREE.Vector3(c[0], 0.002, c[2])]);
+    const line = this.comLine.geometry.attributes.position;
+    line.setXYZ(0, c[0], c[1], c[2]);
+    line.setXYZ(1, c[0], 0.002, c[2]);
+    line.needsUpdate = true;
     this.comMarker.visible = this.comLine.visible = this.showCom;
     this.contactMarkers.forEach((m, i) => {
       const planted = this.showContacts && a.contact(frame, i);
