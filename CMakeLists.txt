@@ -48,7 +48,7 @@ add_library(imhap_core
   src/core/leg_ik.cc src/core/quality.cc src/core/recycling_allocator.cc src/core/rom.cc src/core/skeleton.cc
   src/motion/motion.cc src/motion/params.cc src/motion/gait.cc src/motion/sagittal_rig.cc src/motion/sequence.cc src/motion/squat.cc
   src/motion/stand_up.cc src/motion/walk.cc src/motion/crouch_walk.cc src/motion/turn.cc
-  src/scene/scene.cc src/scene/collision.cc src/scene/random_scene.cc src/plan/planner.cc)
+  src/scene/scene.cc src/scene/collision.cc src/scene/random_scene.cc src/plan/footprint.cc src/plan/planner.cc)
 add_library(imhap::core ALIAS imhap_core)
 target_include_directories(imhap_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -9,6 +9,7 @@
 #include "imhap/io/scene_json.h"
 #include "imhap/plan/planner.h"
 #include "imhap/scene/random_scene.h"
+#include "../tests/plan/crowded_scene.h"
 
 namespace {
 
@@ -19,9 +20,18 @@ const Skeleton& DefaultBody() {
   return skeleton;
 }
 
-void Run(benchmark::State& state, const Scene& scene) {
+void Run(benchmark::State& state, const Scene& scene, bool refused = false) {
   {
     auto plan = PlanScene(scene, DefaultBody());
+    if (refused) {
+      // a scene the planner must refuse: each iteration is the refusal
+      if (plan) {
+        state.SkipWithError("planned a scene that should be refused");
+        return;
+      }
+      for (auto _ : state) benchmark::DoNotOptimize(PlanScene(scene, DefaultBody()).has_value());
+      return;
+    }
     if (!plan) {
       state.SkipWithError(plan.error().message.c_str());
       return;
@@ -47,6 +57,21 @@ void BM_PlanRoute20m30Obstacles(benchmark::State& state) {
   Run(state, scene);
 }
 BENCHMARK(BM_PlanRoute20m30Obstacles)->Args({4, 1})->Args({4, 2})->Args({4, 3})->Args({0, 1})->Unit(benchmark::kMillisecond);
+
+// issue 12's planner item: many boxes, the goal walled in (refused) or in an open clearing
+// (planned); the budget is 2 s each at 10 000 boxes (docs/planner.md has the figures)
+void BM_PlanCrowded(benchmark::State& state) {
+  test::CrowdedSceneOptions options;
+  options.boxes = int(state.range(0));
+  options.walled_in = state.range(1) != 0;
+  Run(state, test::MakeCrowdedScene(options), options.walled_in);
+}
+BENCHMARK(BM_PlanCrowded)
+    ->ArgNames({"boxes", "walled_in"})
+    ->Args({1000, 1})->Args({3000, 1})->Args({10000, 1})
+    ->Args({1000, 0})->Args({3000, 0})->Args({10000, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 
 void BM_PlanExample(benchmark::State& state, const char* file) {
   auto scene = LoadSceneFile(std::string(IMHAP_SOURCE_DIR) + "/examples/scenes/" + file);

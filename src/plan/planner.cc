@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cmath>
@@ -14,12 +15,20 @@
 #include "imhap/motion/motion.h"
 #include "imhap/motion/sequence.h"
 #include "imhap/motion/walk.h"
+#include "footprint.h"
 
 namespace imhap {
 namespace {
 
+using plan::Blocker;
+using plan::FootprintIndex;
+using plan::kTurnThreshold;
+using plan::PathFailure;
+using plan::Rect;
+using plan::ShortestPath;
+using plan::Simplify;
+
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kTurnThreshold = DegreesToRadians(0.01);  // smaller heading changes are not turned (Simplify drops them)
 constexpr double kMinWalkStep = 0.15;    // m, the shortest walk step tried (at reduced leg angles)
 constexpr double kMaxWalkStep = 0.85;    // m
 constexpr double kMinCrouchStep = 0.10;  // m
@@ -27,10 +36,13 @@ constexpr double kMaxCrouchStep = 0.60;  // m
 constexpr double kShortestCrouch = 0.05; // m, crouch-walk's shortest step: shorter stretches squat and rise on the spot
 constexpr double kWalkSpeed = 0.65 * 110.0 / 60.0;   // m/s, the default walk (for the adult's 1.75 m)
 constexpr double kCrouchSpeed = 0.40 * 90.0 / 60.0;  // m/s, the default crouch-walk
-constexpr double kCornerPush = 1e-3;     // m, corners of grown footprints lie this far outside them
 constexpr int kMaxFrames = 200000;      // the most frames a plan may have (about 400 MB)
 constexpr int kMaxSteps = 200;           // the most steps walk and crouch-walk take in one motion
 constexpr double kMaxExtent = 1e3;       // m, every place and size in a scene is within this
+// the planner's work budget (docs/planner.md): obstacles and chairs in a scene, and the path
+// searches' segment-rectangle tests and swept grid cells over the whole plan (replans included)
+constexpr std::size_t kMaxObstacles = 20000;
+constexpr std::uint64_t kMaxSearchWork = 400000000;
 
 // step counts to try for a stretch, nearest the preferred count n0 first: n0, n0 + 1, n0 - 1, ...
 std::vector<int> StepCountsNear(int n0) {
@@ -50,142 +62,6 @@ std::string Degrees(double rad) { return FormatFixed(RadiansToDegrees(rad), 1) +
 double WrapAngle(double a) {
   a = std::remainder(a, 2.0 * kPi);
   return a <= -kPi ? a + 2.0 * kPi : a;
-}
-
-// --- footprints on the floor ---------------------------------------------------------------------
-
-// A box's footprint grown by `grow` on every side: an oriented rectangle in (x, z).
-struct Rect {
-  Vec2 center = Vec2::Zero();
-  Vec2 axis_x = Vec2(1, 0), axis_z = Vec2(0, 1);  // the box's own x and z axes on the floor
-  double hx = 0.0, hz = 0.0;                      // half extents
-  Vec2 lo = Vec2::Zero(), hi = Vec2::Zero();      // bounding box
-  int source = -1;                                // index into the planner's list of things
-
-  static Rect FromBox(const Box& box, double grow, int source) {
-    Rect r;
-    r.center = Vec2(box.center.x(), box.center.z());
-    const double c = std::cos(box.yaw), s = std::sin(box.yaw);
-    r.axis_x = Vec2(c, -s);  // YawRotation turns +X to (cos, -sin) and +Z to (sin, cos)
-    r.axis_z = Vec2(s, c);
-    r.hx = 0.5 * box.size.x() + grow;
-    r.hz = 0.5 * box.size.z() + grow;
-    const double ex = std::abs(c) * r.hx + std::abs(s) * r.hz, ez = std::abs(s) * r.hx + std::abs(c) * r.hz;
-    r.lo = r.center - Vec2(ex, ez);
-    r.hi = r.center + Vec2(ex, ez);
-    r.source = source;
-    return r;
-  }
-  Vec2 Local(const Vec2& p) const {
-    const Vec2 d = p - center;
-    return Vec2(d.dot(axis_x), d.dot(axis_z));
-  }
-  bool Inside(const Vec2& p) const {
-    const Vec2 l = Local(p);
-    return std::abs(l.x()) < hx && std::abs(l.y()) < hz;
-  }
-  // distance from p to the rectangle (0 inside)
-  double Distance(const Vec2& p) const {
-    const Vec2 l = Local(p);
-    return Vec2(std::max(0.0, std::abs(l.x()) - hx), std::max(0.0, std::abs(l.y()) - hz)).norm();
-  }
-  Vec2 Corner(int i) const {
-    const double sx = (i & 1) ? 1.0 : -1.0, sz = (i & 2) ? 1.0 : -1.0;
-    return center + sx * (hx + kCornerPush) * axis_x + sz * (hz + kCornerPush) * axis_z;
-  }
-  // the part [t0, t1] of the segment a + t (b - a), t in [0, 1], inside the open rectangle;
-  // empty (t0 >= t1) when it does not enter it
-  std::pair<double, double> Clip(const Vec2& a, const Vec2& b) const {
-    const Vec2 la = Local(a), d = Local(b) - la;
-    double t0 = 0.0, t1 = 1.0;
-    const double half[2] = {hx, hz};
-    for (int k = 0; k < 2; ++k) {
-      if (std::abs(d[k]) < 1e-15) {
-        if (std::abs(la[k]) >= half[k]) return {1.0, 0.0};
-        continue;
-      }
-      double e0 = (-half[k] - la[k]) / d[k], e1 = (half[k] - la[k]) / d[k];
-      if (e0 > e1) std::swap(e0, e1);
-      t0 = std::max(t0, e0);
-      t1 = std::min(t1, e1);
-      if (t0 >= t1) return {1.0, 0.0};
-    }
-    return {t0, t1};
-  }
-  bool Blocks(const Vec2& a, const Vec2& b) const {
-    if (std::max(a.x(), b.x()) <= lo.x() || std::min(a.x(), b.x()) >= hi.x() || std::max(a.y(), b.y()) <= lo.y() ||
-        std::min(a.y(), b.y()) >= hi.y()) {
-      return false;
-    }
-    const auto [t0, t1] = Clip(a, b);
-    return (t1 - t0) * (b - a).norm() > 1e-9;
-  }
-};
-
-// the first rectangle that blocks a -> b, or nullptr
-const Rect* Blocker(const std::vector<Rect>& rects, const Vec2& a, const Vec2& b, int skip = -1) {
-  for (const Rect& r : rects) {
-    if (r.source != skip && r.Blocks(a, b)) return &r;
-  }
-  return nullptr;
-}
-
-// shortest polyline a -> b outside every rectangle: A* over the visibility graph of their corners;
-// nullopt when there is none no longer than `max_length`
-std::optional<std::vector<Vec2>> ShortestPath(const Vec2& a, const Vec2& b, const std::vector<Rect>& rects,
-                                              double max_length = kInf) {
-  if (Blocker(rects, a, b) == nullptr) return std::vector<Vec2>{a, b};
-  std::vector<Vec2> nodes = {a, b};
-  for (const Rect& r : rects) {
-    for (int i = 0; i < 4; ++i) {
-      const Vec2 c = r.Corner(i);
-      if (std::none_of(rects.begin(), rects.end(), [&](const Rect& o) { return o.Inside(c); })) nodes.push_back(c);
-    }
-  }
-  const std::size_t n = nodes.size();
-  std::vector<double> cost(n, kInf);
-  std::vector<int> from(n, -1);
-  std::vector<char> closed(n, 0);
-  using Entry = std::pair<double, int>;
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
-  cost[0] = 0.0;
-  open.push({(b - a).norm(), 0});
-  while (!open.empty()) {
-    const int i = open.top().second;
-    if (open.top().first > max_length) break;  // (the estimate never exceeds the true length)
-    open.pop();
-    if (closed[i]) continue;
-    closed[i] = 1;
-    if (i == 1) break;
-    for (std::size_t j = 1; j < n; ++j) {
-      if (closed[j]) continue;
-      const double c = cost[i] + (nodes[j] - nodes[i]).norm();
-      if (c >= cost[j]) continue;
-      if (Blocker(rects, nodes[i], nodes[j]) != nullptr) continue;
-      cost[j] = c;
-      from[j] = i;
-      open.push({c + (b - nodes[j]).norm(), int(j)});
-    }
-  }
-  if (from[1] < 0) return std::nullopt;
-  std::vector<Vec2> path;
-  for (int i = 1; i >= 0; i = from[i]) path.push_back(nodes[i]);
-  std::reverse(path.begin(), path.end());
-  return path;
-}
-
-// drops points where the path goes straight on
-std::vector<Vec2> Simplify(const std::vector<Vec2>& path) {
-  std::vector<Vec2> out;
-  for (const Vec2& p : path) {
-    if (!out.empty() && (p - out.back()).norm() < 1e-6) continue;
-    if (out.size() >= 2) {
-      const Vec2 d0 = (out.back() - out[out.size() - 2]).normalized(), d1 = (p - out.back()).normalized();
-      if (d0.dot(d1) > std::cos(kTurnThreshold)) out.pop_back();
-    }
-    out.push_back(p);
-  }
-  return out;
 }
 
 // --- the planner ---------------------------------------------------------------------------------
@@ -235,6 +111,9 @@ class Planner {
   std::vector<Rect> BlockingRects(bool crouchable_block, double grow, const std::vector<double>& extra);
   Status CheckFree(const Vec2& p, const std::vector<Rect>& rects, const std::string& what);
   Expected<std::vector<Vec2>> Route(const std::vector<Vec2>& points, const std::vector<Rect>& rects, double max_length = kInf);
+  plan::PathResult Search(const Vec2& a, const Vec2& b, const FootprintIndex& index, double max_length);
+  Error OverBudget(const Vec2& a, const Vec2& b, const FootprintIndex& index) const;
+  std::uint64_t search_work_ = 0;  // the path searches' work so far (FootprintIndex::work)
   std::vector<Crouch> CrouchesAlong(const Vec2& a, const Vec2& b);
   double WalkClearance(const Vec2& a, const Vec2& b, std::string* under);
   Expected<double> HipHeightFor(double clearance, const std::string& under);
@@ -326,6 +205,12 @@ class Planner {
 const Settings& Planner::SettingsOf(const std::string& motion) { return settings_[motion]; }
 
 Status Planner::Validate() {
+  if (scene_.obstacles.size() + scene_.chairs.size() > kMaxObstacles) {
+    return MakeError(ErrorCode::kLimit, scene_.source + ": obstacles: " + std::to_string(scene_.obstacles.size()) +
+                                            " obstacles and " + std::to_string(scene_.chairs.size()) +
+                                            " chairs are more than the " + std::to_string(kMaxObstacles) +
+                                            " the planner takes (its work budget, docs/planner.md)");
+  }
   // places and sizes within kMaxExtent (1 km: a longer route is hundreds of megabytes of frames)
   auto within = [&](double v, const std::string& what) -> Status {
     if (std::abs(v) <= kMaxExtent) return {};
@@ -465,10 +350,14 @@ Status Planner::CheckFree(const Vec2& p, const std::vector<Rect>& rects, const s
 
 // the path through `points` (start, waypoints, goal) around `rects`
 Expected<std::vector<Vec2>> Planner::Route(const std::vector<Vec2>& points, const std::vector<Rect>& rects, double max_length) {
+  // (the grid and the graph's corners once for every leg)
+  const FootprintIndex index(rects, points);
   std::vector<Vec2> path;
   double length = 0.0;
   for (std::size_t i = 0; i + 1 < points.size(); ++i) {
-    auto leg = ShortestPath(points[i], points[i + 1], rects, max_length - length);
+    plan::PathResult found = Search(points[i], points[i + 1], index, max_length - length);
+    if (found.failure == PathFailure::kBudget) return OverBudget(points[i], points[i + 1], index);
+    const std::optional<std::vector<Vec2>>& leg = found.path;
     if (!leg && max_length < kInf) return MakeError(ErrorCode::kInfeasible, "no route within " + Metres(max_length));
     if (!leg) {
       std::string message = scene_.source + ": no route from " + Point(points[i]) + " to " + Point(points[i + 1]) +
@@ -481,14 +370,33 @@ Expected<std::vector<Vec2>> Planner::Route(const std::vector<Vec2>& points, cons
         if (!low) without_low.push_back(r);
       }
       if (without_low.size() < rects.size()) {
-        if (auto under = ShortestPath(points[i], points[i + 1], without_low)) {
-          for (std::size_t k = 0; k + 1 < under->size(); ++k) {
-            if (const Rect* low = Blocker(rects, (*under)[k], (*under)[k + 1])) {
+        const FootprintIndex without(without_low, points);
+        plan::PathResult under = Search(points[i], points[i + 1], without, kInf);
+        if (under.failure == PathFailure::kBudget) return OverBudget(points[i], points[i + 1], without);
+        if (under.path) {
+          for (std::size_t k = 0; k + 1 < under.path->size(); ++k) {
+            if (const Rect* low = index.FirstBlocker((*under.path)[k], (*under.path)[k + 1])) {
               message += "; the way passes under " + too_low_[low->source];
               break;
             }
           }
         }
+      }
+      // what walls the start or the goal in: the footprints around the part of the floor it can reach
+      if (found.failure == PathFailure::kStartEnclosed || found.failure == PathFailure::kGoalEnclosed) {
+        const bool goal = found.failure == PathFailure::kGoalEnclosed;
+        std::vector<int> sources;
+        for (int r : found.enclosure) sources.push_back(index.rects()[std::size_t(r)].source);
+        std::sort(sources.begin(), sources.end());
+        sources.erase(std::unique(sources.begin(), sources.end()), sources.end());
+        message += "; " + Point(goal ? points[i + 1] : points[i]) + " is walled in: the floor it can reach is bounded by " +
+                   std::to_string(sources.size()) + (sources.size() == 1 ? " footprint" : " footprints") + " (";
+        constexpr std::size_t kNamed = 6;
+        for (std::size_t k = 0; k < std::min(kNamed, sources.size()); ++k) {
+          message += (k == 0 ? "" : ", ") + SourceName(scene_, sources[k]);
+        }
+        if (sources.size() > kNamed) message += " and " + std::to_string(sources.size() - kNamed) + " more";
+        message += "), each grown by the clearance radius, with no gap between them";
       }
       return MakeError(ErrorCode::kInfeasible, message);
     }
@@ -496,6 +404,22 @@ Expected<std::vector<Vec2>> Planner::Route(const std::vector<Vec2>& points, cons
     path.insert(path.end(), leg->begin() + (path.empty() ? 0 : 1), leg->end());
   }
   return Simplify(path);
+}
+
+// a path search within what is left of the plan's work budget
+plan::PathResult Planner::Search(const Vec2& a, const Vec2& b, const FootprintIndex& index, double max_length) {
+  const std::uint64_t left = search_work_ < kMaxSearchWork ? kMaxSearchWork - search_work_ : 0;
+  plan::PathResult found = ShortestPath(a, b, index, max_length, left);
+  search_work_ += found.work;
+  return found;
+}
+
+Error Planner::OverBudget(const Vec2& a, const Vec2& b, const FootprintIndex& index) const {
+  return MakeError(ErrorCode::kLimit, scene_.source + ": the route search from " + Point(a) + " to " + Point(b) +
+                                          " through " + std::to_string(index.rects().size()) + " footprints (" +
+                                          std::to_string(index.corners().size()) +
+                                          " corners) went over the planner's work budget of " +
+                                          std::to_string(kMaxSearchWork) + " segment tests and swept cells (docs/planner.md)");
 }
 
 const CrouchSample& Planner::Sample(double hip_height) {
@@ -721,7 +645,9 @@ void Planner::CheckParts(const Clip& clip, std::size_t keep) {
     objects_ready_ = true;
   }
   while (checked_ + keep < planned_.size()) {
-    std::vector<CollisionObject> objects = obstacle_objects_;
+    // the obstacles, then the chairs with the frames they are exempt in so far (not copied per part)
+    std::vector<CollisionObject>& objects = obstacle_objects_;
+    objects.resize(scene_.obstacles.size());
     if (!chairs_only_.chairs.empty()) {
       std::vector<CollisionObject> chairs = SceneCollisionObjects(chairs_only_, clip);
       objects.insert(objects.end(), chairs.begin(), chairs.end());
@@ -1021,6 +947,7 @@ Expected<Plan> Planner::Run() {
       // (only a way around short enough to be quicker can win: walking it all takes at least its length
       // over the walking speed)
       auto around = Route(points, around_rects, time_under * kWalkSpeed * Scale());
+      if (!around && around.error().code == ErrorCode::kLimit) return around.error();
       if (around) {
         const double time_around = EstimateTime(*around);
         const std::string both = "under the overhead obstacles " + Metres(total_length(route)) + " in about " +

@@ -318,7 +318,8 @@ CollisionReport CheckClipCollisions(const Clip& clip, const CapsuleModel& model,
   std::array<Capsule, kBlock * kMaxCapsules> capsules;
   std::array<Vec3, kBlock> frame_lo, frame_hi;
   std::array<bool, kBlock> below{};
-  std::vector<std::pair<double, int>> order(object_count);  // (block gap, object)
+  std::vector<std::pair<double, int>> order;  // (block gap, object)
+  std::vector<double> gaps(std::size_t(object_count), 0.0);
 
   // the best so far, with its place as (frame, object, capsule) for ties
   // (a minimum known from other frames bounds the search: only what beats it is placed)
@@ -349,15 +350,20 @@ CollisionReport CheckClipCollisions(const Clip& clip, const CapsuleModel& model,
       below[k] = false;
     }
 
-    // nearest objects first, so that the minimum tightens early
-    for (int o = 0; o < object_count; ++o) order[o] = {AabbGap(block_lo, block_hi, boxes[o].lo, boxes[o].hi), o};
-    std::sort(order.begin(), order.end());
-
-    for (const auto& [block_gap, o] : order) {
-      // sorted: no later object can come closer either
-      if (block_gap > best && block_gap >= margin) break;
+    // nearest objects first, so that the minimum tightens early: the nearest one alone, then, in
+    // order of their gaps, only those whose gap can still beat the minimum or the margin (the
+    // report does not depend on the order: it is the least (distance, frame, object, capsule),
+    // and a pair is skipped only when its lower bound shows it cannot matter)
+    int nearest = -1;
+    double nearest_gap = kInfinity;
+    for (int o = 0; o < object_count; ++o) {
+      gaps[o] = AabbGap(block_lo, block_hi, boxes[o].lo, boxes[o].hi);
+      if (nearest < 0 || gaps[o] < nearest_gap) nearest = o, nearest_gap = gaps[o];
+    }
+    auto check_object = [&](double block_gap, int o) {
+      if (block_gap > best && block_gap >= margin) return;  // (no pair of it can matter)
       const std::vector<std::pair<int, int>>& exempt = objects[o].exempt_frames;
-      if (!exempt.empty() && CoversAll(exempt, first, first + count - 1)) continue;
+      if (!exempt.empty() && CoversAll(exempt, first, first + count - 1)) return;
       const PreparedBox& box = boxes[o];
       for (int k = 0; k < count; ++k) {
         const int frame = first + k;
@@ -375,7 +381,14 @@ CollisionReport CheckClipCollisions(const Clip& clip, const CapsuleModel& model,
           take(distance, frame, o, i);
         }
       }
+    };
+    check_object(nearest_gap, nearest);
+    order.clear();
+    for (int o = 0; o < object_count; ++o) {
+      if (o != nearest && (gaps[o] <= best || gaps[o] < margin)) order.push_back({gaps[o], o});
     }
+    std::sort(order.begin(), order.end());
+    for (const auto& [block_gap, o] : order) check_object(block_gap, o);
     for (int k = 0; k < count; ++k) {
       if (!below[k]) continue;
       ++report.frames_below_margin;
