@@ -15,7 +15,7 @@ imhap_test(motion_tests motion/motion_test.cc motion/params_test.cc motion/seque
   motion/stand_up_test.cc motion/walk_test.cc motion/crouch_walk_test.cc motion/turn_test.cc)
 imhap_test(io_tests io/atomic_file_test.cc io/body_json_test.cc io/bvh_test.cc io/clip_json_test.cc
   io/sequence_json_test.cc io/scene_json_test.cc)
-imhap_test(scene_tests scene/collision_test.cc plan/planner_test.cc)
+imhap_test(scene_tests scene/collision_test.cc plan/planner_test.cc plan/footprint_test.cc)
 target_compile_definitions(scene_tests PRIVATE IMHAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # an independent BVH reader for the round-trip test, when Assimp is installed

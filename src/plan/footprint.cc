@@ -414,22 +414,13 @@ PathResult ShortestPath(const Vec2& a, const Vec2& b, const FootprintIndex& inde
   back[1] = 1;
   bool backward = true;
   std::vector<int> candidates;
-  auto enclosure = [&](const std::vector<char>& in) {
-    std::vector<int> rects;
-    for (std::size_t i = 2; i < n; ++i) {
-      if (in[i] && (rects.empty() || rects.back() != index.corner_rects()[i - 2])) rects.push_back(index.corner_rects()[i - 2]);
-    }
-    rects.erase(std::unique(rects.begin(), rects.end()), rects.end());
-    return rects;
-  };
-  auto fail = [&](PathFailure why, const std::vector<char>* in) {
+  auto fail = [&](PathFailure why) {
     result.failure = why;
-    if (in != nullptr) result.enclosure = enclosure(*in);
     result.work = index.work() - work_before;
     return result;
   };
   while (!open.empty()) {
-    if (index.work() - work_before > budget) return fail(PathFailure::kBudget, nullptr);
+    if (index.work() - work_before > budget) return fail(PathFailure::kBudget);
     const int i = open.top().second;
     if (open.top().first > max_length) break;  // (the estimate never exceeds the true length)
     open.pop();
@@ -438,7 +429,7 @@ PathResult ShortestPath(const Vec2& a, const Vec2& b, const FootprintIndex& inde
     if (i == 1) break;
     // one step backward: a node that reaches the goal, and the nodes that see it
     if (backward) {
-      if (head == queue.size()) return fail(PathFailure::kGoalEnclosed, &back);
+      if (head == queue.size()) return fail(PathFailure::kGoalEnclosed);
       const int j = queue[head++];
       if (cost[std::size_t(j)] < kInf) {
         backward = false;  // the two searches met: the goal can be reached
@@ -472,7 +463,7 @@ PathResult ShortestPath(const Vec2& a, const Vec2& b, const FootprintIndex& inde
       open.push({c + (b - node(j)).norm(), j});
     }
   }
-  if (from[1] < 0) return open.empty() ? fail(PathFailure::kStartEnclosed, &closed) : fail(PathFailure::kTooLong, nullptr);
+  if (from[1] < 0) return open.empty() ? fail(PathFailure::kStartEnclosed) : fail(PathFailure::kTooLong);
   std::vector<Vec2> path;
   for (int i = 1; i >= 0; i = from[std::size_t(i)]) path.push_back(node(i));
   std::reverse(path.begin(), path.end());
@@ -521,6 +512,25 @@ std::optional<std::vector<Vec2>> ShortestPathLinear(const Vec2& a, const Vec2& b
   for (int i = 1; i >= 0; i = from[i]) path.push_back(nodes[i]);
   std::reverse(path.begin(), path.end());
   return path;
+}
+
+std::vector<int> Surrounding(const std::vector<Rect>& rects, const Vec2& p, int directions) {
+  double reach = 1.0;
+  for (const Rect& r : rects) reach = std::max({reach, (r.lo - p).cwiseAbs().maxCoeff(), (r.hi - p).cwiseAbs().maxCoeff()});
+  reach *= 2.0;
+  std::vector<int> hit;
+  for (int k = 0; k < directions; ++k) {
+    const double angle = 2.0 * kPi * k / directions;
+    const Vec2 end = p + reach * Vec2(std::sin(angle), std::cos(angle));
+    int first = -1;
+    double entry = kInf;
+    for (std::size_t i = 0; i < rects.size(); ++i) {
+      const auto [t0, t1] = rects[i].Clip(p, end);
+      if ((t1 - t0) * reach > 1e-9 && t0 < entry) first = int(i), entry = t0;
+    }
+    if (first >= 0 && std::find(hit.begin(), hit.end(), first) == hit.end()) hit.push_back(first);
+  }
+  return hit;
 }
 
 std::vector<Vec2> Simplify(const std::vector<Vec2>& path) {

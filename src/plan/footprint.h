@@ -130,10 +130,7 @@ enum class PathFailure {
 struct PathResult {
   std::optional<std::vector<Vec2>> path;
   PathFailure failure = PathFailure::kNone;
-  // for kStartEnclosed and kGoalEnclosed: the rectangles (indices into the index's rects(), in
-  // order) with a corner in the enclosed part, the footprints around it
-  std::vector<int> enclosure;
-  std::uint64_t work = 0;
+  std::uint64_t work = 0;  // FootprintIndex::work the search did
 };
 
 // The shortest polyline a -> b outside every rectangle of `index`: a straight line when nothing
@@ -148,6 +145,10 @@ PathResult ShortestPath(const Vec2& a, const Vec2& b, const FootprintIndex& inde
 // segment against every rectangle. For tests: ShortestPath must give exactly its path.
 std::optional<std::vector<Vec2>> ShortestPathLinear(const Vec2& a, const Vec2& b, const std::vector<Rect>& rects,
                                                     double max_length = std::numeric_limits<double>::infinity());
+
+// The rectangles (indices into `rects`, unique, by direction) that rays from p in `directions`
+// directions around it enter first: what a walled-in place is walled in by. Linear.
+std::vector<int> Surrounding(const std::vector<Rect>& rects, const Vec2& p, int directions = 64);
 
 // Drops repeated points and points where the path goes straight on (turns under 0.01 deg).
 std::vector<Vec2> Simplify(const std::vector<Vec2>& path);

@@ -382,21 +382,23 @@ Expected<std::vector<Vec2>> Planner::Route(const std::vector<Vec2>& points, cons
           }
         }
       }
-      // what walls the start or the goal in: the footprints around the part of the floor it can reach
+      // what walls the start or the goal in: the footprints met looking out from it
       if (found.failure == PathFailure::kStartEnclosed || found.failure == PathFailure::kGoalEnclosed) {
-        const bool goal = found.failure == PathFailure::kGoalEnclosed;
+        const Vec2& walled = found.failure == PathFailure::kGoalEnclosed ? points[i + 1] : points[i];
         std::vector<int> sources;
-        for (int r : found.enclosure) sources.push_back(index.rects()[std::size_t(r)].source);
-        std::sort(sources.begin(), sources.end());
-        sources.erase(std::unique(sources.begin(), sources.end()), sources.end());
-        message += "; " + Point(goal ? points[i + 1] : points[i]) + " is walled in: the floor it can reach is bounded by " +
-                   std::to_string(sources.size()) + (sources.size() == 1 ? " footprint" : " footprints") + " (";
-        constexpr std::size_t kNamed = 6;
-        for (std::size_t k = 0; k < std::min(kNamed, sources.size()); ++k) {
-          message += (k == 0 ? "" : ", ") + SourceName(scene_, sources[k]);
+        for (int r : plan::Surrounding(rects, walled)) {
+          const int source = rects[std::size_t(r)].source;
+          if (std::find(sources.begin(), sources.end(), source) == sources.end()) sources.push_back(source);
         }
-        if (sources.size() > kNamed) message += " and " + std::to_string(sources.size() - kNamed) + " more";
-        message += "), each grown by the clearance radius, with no gap between them";
+        message += "; " + Point(walled) + " is walled in: no gap the body fits through leads out of the floor around it";
+        if (!sources.empty()) {
+          message += "; looking out from it, the way is closed by ";
+          constexpr std::size_t kNamed = 6;
+          for (std::size_t k = 0; k < std::min(kNamed, sources.size()); ++k) {
+            message += (k == 0 ? "" : ", ") + SourceName(scene_, sources[k]);
+          }
+          if (sources.size() > kNamed) message += " and " + std::to_string(sources.size() - kNamed) + " more";
+        }
       }
       return MakeError(ErrorCode::kInfeasible, message);
     }

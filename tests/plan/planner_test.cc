@@ -9,11 +9,13 @@
 #include <string>
 
 #include "fixture.h"
+#include "imhap/core/format.h"
 #include "imhap/core/quality.h"
 #include "imhap/io/clip_json.h"
 #include "imhap/io/plan_json.h"
 #include "imhap/io/scene_json.h"
 #include "imhap/scene/random_scene.h"
+#include "plan/crowded_scene.h"
 
 namespace imhap {
 namespace {
@@ -403,6 +405,67 @@ TEST(PlannerErrors, NoFeasibleRoute) {
       {"name": "w", "kind": "blocking", "center": [-1.4, 1, 5], "size": [0.2, 2, 2.2]}], "chairs": []})");
   EXPECT_NE(message.find("bad.json: no route from [0.00, 0.00] to [0.00, 5.00] keeps the body's 0.30 m"), std::string::npos)
       << message;
+  // and what boxes it in, found at once by the search backward from the goal
+  EXPECT_NE(message.find("[0.00, 5.00] is walled in: no gap the body fits through leads out of the floor around it; looking "
+                         "out from it, the way is closed by obstacle 'n' (bad.json: obstacles[0] ('n')), obstacle 'e'"),
+            std::string::npos)
+      << message;
+  for (const char* name : {"'s'", "'w'"}) EXPECT_NE(message.find(name), std::string::npos) << message;
+}
+
+// issue 12: ten thousand obstacles plan or are refused (how fast is bench/plan_bench.cc's
+// BM_PlanCrowded; before the footprint index, a walled-in goal cost minutes)
+TEST(PlannerScale, TenThousandBoxesAroundAWalledInGoalAreRefusedNamingTheWall) {
+  test::CrowdedSceneOptions options;
+  options.boxes = 10000;
+  options.walled_in = true;
+  const Scene scene = test::MakeCrowdedScene(options);
+  ASSERT_EQ(scene.obstacles.size(), 10000u);
+  auto plan = PlanScene(scene, AdultMale());
+  ASSERT_FALSE(plan.has_value());
+  EXPECT_EQ(plan.error().code, ErrorCode::kInfeasible);
+  const std::string& message = plan.error().message;
+  const std::string goal = "[" + FormatFixed(scene.goal.position.x(), 2) + ", " + FormatFixed(scene.goal.position.y(), 2) + "]";
+  EXPECT_NE(message.find("no route from [-1.50, -1.50] to " + goal + " keeps the body's 0.30 m"), std::string::npos) << message;
+  EXPECT_NE(message.find(goal + " is walled in"), std::string::npos) << message;
+  // the ring's boxes, the last ones of the scene
+  EXPECT_NE(message.find("obstacle 'ring_"), std::string::npos) << message;
+  EXPECT_EQ(message.find("obstacle 'box_"), std::string::npos) << message;
+}
+
+TEST(PlannerScale, TenThousandBoxesInAnOpenFieldPlan) {
+  test::CrowdedSceneOptions options;
+  options.boxes = 10000;
+  options.goal_at = 0.1;  // (a short walk, so that the test stays quick under the sanitizers)
+  const Scene scene = test::MakeCrowdedScene(options);
+  auto plan = PlanScene(scene, AdultMale());
+  ASSERT_TRUE(plan.has_value()) << plan.error().message;
+  ExpectSound(scene, AdultMale(), *plan);
+  // through the field, not around it: the way is at most a fifth longer than the straight line
+  const double straight = (scene.goal.position - scene.start.position).norm();
+  EXPECT_GT(straight, 25.0);
+  EXPECT_GT(plan->path_length, straight);
+  EXPECT_LT(plan->path_length, 1.2 * straight);
+  EXPECT_GT(plan->path.size(), 3u);
+}
+
+TEST(PlannerScale, MoreObstaclesThanTheBudgetAreALimit) {
+  Scene scene = FromText(R"({"start": {"position": [0, 0]}, "goal": {"position": [0, 5]}, "obstacles": [], "chairs": []})");
+  for (int i = 0; i < 20001; ++i) {
+    Obstacle o;
+    o.name = "b" + std::to_string(i);
+    o.box.center = Vec3(10.0 + (i % 100), 0.5, 10.0 + (i / 100));
+    o.box.size = Vec3(0.2, 1.0, 0.2);
+    scene.obstacles.push_back(o);
+  }
+  auto plan = PlanScene(scene, AdultMale());
+  ASSERT_FALSE(plan.has_value());
+  EXPECT_EQ(plan.error().code, ErrorCode::kLimit);
+  EXPECT_NE(plan.error().message.find("obstacles: 20001 obstacles and 0 chairs are more than the 20000"), std::string::npos)
+      << plan.error().message;
+  // at the cap it plans
+  scene.obstacles.resize(20000);
+  EXPECT_TRUE(PlanScene(scene, AdultMale()).has_value());
 }
 
 TEST(PlannerErrors, OverhangLowerThanTheLowestCrouch) {
