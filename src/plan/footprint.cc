@@ -19,6 +19,8 @@ constexpr double kShrink = 1e-6;
 constexpr double kAngleSlack = 1e-9;
 // bins per wedge of open directions swept beyond the first rings
 constexpr int kWedgeBins = 32;
+// work after which a search asks FootprintIndex::WalledIn (about 50 ms)
+constexpr std::uint64_t kAskRasterAfter = 1000000;
 
 int BinOf(const Vec2& v) {
   const int k = int(std::floor(std::atan2(v.y(), v.x()) * kBinsPerRadian));
@@ -229,6 +231,7 @@ bool FootprintIndex::Blocked(const Vec2& a, const Vec2& b) const {
   if (++stamp_ == 0) std::fill(rect_stamp_.begin(), rect_stamp_.end(), 0), std::fill(cell_stamp_.begin(), cell_stamp_.end(), 0), stamp_ = 1;
   const std::uint32_t stamp = stamp_;
   return ForCellsOnSegment(a, b, [&](std::size_t cell) {
+    ++work_;
     for (int k = rect_start_[cell]; k < rect_start_[cell + 1]; ++k) {
       const int r = rect_ids_[k];
       if (rect_stamp_[r] == stamp) continue;
@@ -245,6 +248,7 @@ const Rect* FootprintIndex::FirstBlocker(const Vec2& a, const Vec2& b, int skip)
   const std::uint32_t stamp = stamp_;
   int first = -1;
   ForCellsOnSegment(a, b, [&](std::size_t cell) {
+    ++work_;
     for (int k = rect_start_[cell]; k < rect_start_[cell + 1]; ++k) {
       const int r = rect_ids_[k];
       if (rect_stamp_[r] == stamp) continue;
@@ -284,7 +288,6 @@ void FootprintIndex::Cover(const Vec2& p, const Rect& r) const {
   const int k0 = int(std::ceil(u_lo)), k1 = int(std::floor(u_hi)) - 1;
   for (int k = k0; k <= k1; ++k) {
     double& d = hidden_beyond_[std::size_t(((k % kBins) + kBins) % kBins)];
-    if (d == kInf) --uncovered_;
     d = std::min(d, far);
   }
 }
@@ -310,7 +313,6 @@ void FootprintIndex::VisitCell(int cell, const Vec2& p, std::vector<int>* out) c
 void FootprintIndex::VisibleCandidates(const Vec2& p, std::vector<int>* out) const {
   if (++stamp_ == 0) std::fill(rect_stamp_.begin(), rect_stamp_.end(), 0), std::fill(cell_stamp_.begin(), cell_stamp_.end(), 0), stamp_ = 1;
   std::fill(hidden_beyond_.begin(), hidden_beyond_.end(), kInf);
-  uncovered_ = kBins;
   const std::size_t start = out->size();
   const int cx = CellX(p.x()), cz = CellZ(p.y());
   const int max_ring = std::max({cx, nx_ - 1 - cx, cz, nz_ - 1 - cz});
@@ -322,7 +324,11 @@ void FootprintIndex::VisibleCandidates(const Vec2& p, std::vector<int>* out) con
   auto visit = [&](int x, int z) {
     if (x >= 0 && x < nx_ && z >= 0 && z < nz_) VisitCell(z * nx_ + x, p, out);
   };
-  std::array<char, kBins> open{};
+  // the directions still open, in order (each ring keeps those whose hiding distance lies beyond
+  // the rings swept before it)
+  std::vector<int>& open = open_bins_;
+  open.resize(kBins);
+  for (int b = 0; b < kBins; ++b) open[std::size_t(b)] = b;
   for (int k = 0; k <= max_ring; ++k) {
     if (k <= 1) {
       for (int x = cx - k; x <= cx + k; ++x) visit(x, cz - k), visit(x, cz + k);
@@ -331,16 +337,11 @@ void FootprintIndex::VisibleCandidates(const Vec2& p, std::vector<int>* out) con
     }
     const double reached = clear_to(k - 1);
     const double bound = reached * (1.0 - 1e-9) - 1e-9;
-    int first_closed = -1;
-    for (int b = 0; b < kBins; ++b) {
-      open[std::size_t(b)] = hidden_beyond_[std::size_t(b)] >= bound;
-      if (!open[std::size_t(b)] && first_closed < 0) first_closed = b;
-    }
+    std::erase_if(open, [&](int b) { return hidden_beyond_[std::size_t(b)] < bound; });
+    if (open.empty()) break;
     // the open runs, as wedges of at most kWedgeBins bins
     const double radius = (k + 2) * h_ * 1.5;
-    bool any = false;
-    auto sweep = [&](int b0, int b1) {  // bins b0 .. b1 (b1 may exceed kBins: wrapped)
-      any = true;
+    auto sweep = [&](int b0, int b1) {  // bins b0 .. b1
       const double t0 = b0 / kBinsPerRadian - 1e-6, t1 = (b1 + 1) / kBinsPerRadian + 1e-6;
       const double reach = radius / std::cos(0.5 * (t1 - t0));
       const std::array<Vec2, 3> tri = {p, p + reach * Vec2(std::cos(t0), std::sin(t0)),
@@ -360,21 +361,13 @@ void FootprintIndex::VisibleCandidates(const Vec2& p, std::vector<int>* out) con
         for (int x = x_lo; x <= x_hi; ++x) visit(x, z);
       }
     };
-    if (first_closed < 0) {
-      for (int b = 0; b < kBins; b += kWedgeBins) sweep(b, b + kWedgeBins - 1);
-    } else {
-      int run = -1;  // first bin of the current run (unwrapped)
-      for (int i = 1; i <= kBins; ++i) {
-        const int b = first_closed + i;
-        const bool is_open = i < kBins && open[std::size_t(b % kBins)];
-        if (is_open && run < 0) run = b;
-        if (run >= 0 && (!is_open || b - run == kWedgeBins)) {
-          sweep(run, b - 1);
-          run = is_open ? b : -1;
-        }
-      }
+    // (the visits below only lower hiding distances: the list is pruned at the next ring)
+    std::size_t run = 0;
+    for (std::size_t i = 1; i <= open.size(); ++i) {
+      if (i < open.size() && open[i] == open[i - 1] + 1 && open[i] - open[run] < kWedgeBins) continue;
+      sweep(open[run], open[i - 1]);
+      run = i;
     }
-    if (!any) break;
   }
   // drop what lies hidden
   std::size_t kept = start;
@@ -387,15 +380,97 @@ void FootprintIndex::VisibleCandidates(const Vec2& p, std::vector<int>* out) con
   out->resize(kept);
 }
 
+// --- the raster of the free floor -----------------------------------------------------------------
+
+int FootprintIndex::RasterCell(const Vec2& p) const {
+  const double fx = std::floor((p.x() - rx0_) / rc_), fz = std::floor((p.y() - rz0_) / rc_);
+  const int x = fx <= 0.0 ? 0 : fx >= double(rnx_ - 1) ? rnx_ - 1 : int(fx);
+  const int z = fz <= 0.0 ? 0 : fz >= double(rnz_ - 1) ? rnz_ - 1 : int(fz);
+  return z * rnx_ + x;
+}
+
+void FootprintIndex::MakeRaster() const {
+  raster_made_ = true;
+  // the grid's area (every rectangle and extra point, and a metre round them), one free cell more
+  // on every side
+  const double width = nx_ * h_, depth = nz_ * h_;
+  rc_ = std::max(0.05, std::sqrt(width * depth / 1e6));
+  rx0_ = x0_ - rc_, rz0_ = z0_ - rc_;
+  rnx_ = int(std::ceil(width / rc_)) + 2, rnz_ = int(std::ceil(depth / rc_)) + 2;
+  const std::size_t cells = std::size_t(rnx_) * std::size_t(rnz_);
+  raster_label_.assign(cells, 0);
+  // solid: the cell's four corners (so the whole cell) inside one shrunk rectangle
+  for (const Rect& r : rects_) {
+    const double sx = r.hx - kShrink - 1e-9, sz = r.hz - kShrink - 1e-9;
+    if (sx <= 0.0 || sz <= 0.0) continue;
+    const int x_lo = std::max(1, int(std::floor((r.lo.x() - rx0_) / rc_))), x_hi = std::min(rnx_ - 2, int(std::floor((r.hi.x() - rx0_) / rc_)));
+    const int z_lo = std::max(1, int(std::floor((r.lo.y() - rz0_) / rc_))), z_hi = std::min(rnz_ - 2, int(std::floor((r.hi.y() - rz0_) / rc_)));
+    auto inside = [&](int x, int z) {
+      const Vec2 l = r.Local(Vec2(rx0_ + x * rc_, rz0_ + z * rc_));
+      return std::abs(l.x()) < sx && std::abs(l.y()) < sz;
+    };
+    for (int z = z_lo; z <= z_hi; ++z) {
+      for (int x = x_lo; x <= x_hi; ++x) {
+        work_ += 1;
+        int& cell = raster_label_[std::size_t(z) * rnx_ + x];
+        if (cell < 0) continue;
+        if (inside(x, z) && inside(x + 1, z) && inside(x, z + 1) && inside(x + 1, z + 1)) cell = -1;
+      }
+    }
+  }
+  // the free cells' 8-connected components (0 meaning not yet labelled)
+  std::vector<int> stack;
+  int label = 0;
+  label_reaches_border_.assign(1, 0);
+  for (std::size_t seed = 0; seed < cells; ++seed) {
+    if (raster_label_[seed] != 0) continue;
+    ++label;
+    label_reaches_border_.push_back(0);
+    raster_label_[seed] = label;
+    stack.assign(1, int(seed));
+    while (!stack.empty()) {
+      const int c = stack.back();
+      stack.pop_back();
+      const int x = c % rnx_, z = c / rnx_;
+      if (x == 0 || z == 0 || x == rnx_ - 1 || z == rnz_ - 1) label_reaches_border_[std::size_t(label)] = 1;
+      for (int dz = -1; dz <= 1; ++dz) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int nx = x + dx, nz = z + dz;
+          if (nx < 0 || nz < 0 || nx >= rnx_ || nz >= rnz_) continue;
+          int& n = raster_label_[std::size_t(nz) * rnx_ + nx];
+          if (n != 0) continue;
+          n = label;
+          stack.push_back(nz * rnx_ + nx);
+        }
+      }
+    }
+  }
+  work_ += cells;
+}
+
+std::optional<int> FootprintIndex::WalledIn(const Vec2& a, const Vec2& b) const {
+  if (rects_.size() < kRasterRects) return std::nullopt;
+  if (!raster_made_) MakeRaster();
+  const int la = raster_label_[std::size_t(RasterCell(a))], lb = raster_label_[std::size_t(RasterCell(b))];
+  if (la < 0 || lb < 0 || la == lb) return std::nullopt;
+  return !label_reaches_border_[std::size_t(lb)] ? 1 : !label_reaches_border_[std::size_t(la)] ? 0 : 1;
+}
+
 // --- the search ----------------------------------------------------------------------------------
 
-PathResult ShortestPath(const Vec2& a, const Vec2& b, const FootprintIndex& index, double max_length, std::uint64_t budget) {
+PathResult ShortestPath(const Vec2& a, const Vec2& b, const FootprintIndex& index, double max_length, std::uint64_t budget,
+                        bool ask_raster) {
   PathResult result;
   const std::uint64_t work_before = index.work();
   if (!index.Blocked(a, b)) {
     result.path = std::vector<Vec2>{a, b};
     return result;
   }
+  auto fail = [&](PathFailure why) {
+    result.failure = why;
+    result.work = index.work() - work_before;
+    return result;
+  };
   const std::vector<Vec2>& corners = index.corners();
   // nodes: 0 the start, 1 the goal, 2 + i corner i
   const std::size_t n = corners.size() + 2;
@@ -414,13 +489,18 @@ PathResult ShortestPath(const Vec2& a, const Vec2& b, const FootprintIndex& inde
   back[1] = 1;
   bool backward = true;
   std::vector<int> candidates;
-  auto fail = [&](PathFailure why) {
-    result.failure = why;
-    result.work = index.work() - work_before;
-    return result;
-  };
+  bool raster_asked = !ask_raster;
   while (!open.empty()) {
-    if (index.work() - work_before > budget) return fail(PathFailure::kBudget);
+    const std::uint64_t work = index.work() - work_before;
+    if (work > budget) return fail(PathFailure::kBudget);
+    // a search that has grown long asks the raster once whether the floor keeps a and b apart
+    // (then there is no path: what the search would find after exhausting one side)
+    if (!raster_asked && work > kAskRasterAfter) {
+      raster_asked = true;
+      if (const std::optional<int> walled = index.WalledIn(a, b)) {
+        return fail(*walled == 1 ? PathFailure::kGoalEnclosed : PathFailure::kStartEnclosed);
+      }
+    }
     const int i = open.top().second;
     if (open.top().first > max_length) break;  // (the estimate never exceeds the true length)
     open.pop();
@@ -514,7 +594,8 @@ std::optional<std::vector<Vec2>> ShortestPathLinear(const Vec2& a, const Vec2& b
   return path;
 }
 
-std::vector<int> Surrounding(const std::vector<Rect>& rects, const Vec2& p, int directions) {
+std::vector<int> Surrounding(const std::vector<Rect>& rects, const Vec2& p, int directions, int* open) {
+  if (open != nullptr) *open = 0;
   double reach = 1.0;
   for (const Rect& r : rects) reach = std::max({reach, (r.lo - p).cwiseAbs().maxCoeff(), (r.hi - p).cwiseAbs().maxCoeff()});
   reach *= 2.0;
@@ -528,6 +609,7 @@ std::vector<int> Surrounding(const std::vector<Rect>& rects, const Vec2& p, int 
       const auto [t0, t1] = rects[i].Clip(p, end);
       if ((t1 - t0) * reach > 1e-9 && t0 < entry) first = int(i), entry = t0;
     }
+    if (first < 0 && open != nullptr) ++*open;
     if (first >= 0 && std::find(hit.begin(), hit.end(), first) == hit.end()) hit.push_back(first);
   }
   return hit;

@@ -10,7 +10,9 @@
 //   nearer rectangles already hide, and the sweep goes on only along the directions still open;
 // - a walled-in goal is found at once: a search backward from the goal runs beside the A* (one
 //   node each per step) and, when it runs out of nodes without meeting the start's side, proves
-//   that no route exists, so the A* does not have to exhaust everything outside the wall.
+//   that no route exists, so the A* does not have to exhaust everything outside the wall; and a
+//   search that grows long asks a raster of the free floor whether start and goal lie in
+//   different components of it (a large walled-in part, or a start walled in with the goal).
 #pragma once
 
 #include <cstddef>
@@ -89,7 +91,19 @@ class FootprintIndex {
   // !Blocked(p, q) is among them (and some hidden ones may be too).
   void VisibleCandidates(const Vec2& p, std::vector<int>* out) const;
 
-  // work done so far: rectangle tests in Blocked and FirstBlocker, and cells swept
+  // Which of a and b is walled in when the free floor proves them apart, else nullopt: on a
+  // raster of the floor (cells of 5 cm or more, at most about a million), a cell is solid when it
+  // lies wholly inside one rectangle shrunk by kShrink; every path the search could find runs
+  // through 8-connected free cells, so a and b in different components of the free cells have
+  // no path between them. Inconclusive (nullopt) when they share a component, when either lies
+  // in a solid cell, and for fewer than kRasterRects rectangles (the search alone is quick
+  // there). The raster is made at the first call. Returns 0 for a, 1 for b: the one whose
+  // component does not reach the raster's border (b when neither does).
+  std::optional<int> WalledIn(const Vec2& a, const Vec2& b) const;
+  static constexpr std::size_t kRasterRects = 256;
+
+  // work done so far: rectangle tests and cells passed in Blocked and FirstBlocker, cells swept
+  // and rasterized
   std::uint64_t work() const { return work_; }
 
  private:
@@ -110,11 +124,20 @@ class FootprintIndex {
   std::vector<int> rect_start_, rect_ids_;      // per cell (CSR): the rectangles whose box meets it
   std::vector<int> corner_start_, corner_ids_;  // per cell (CSR): the corners in it
 
+  // the raster (WalledIn)
+  void MakeRaster() const;
+  int RasterCell(const Vec2& p) const;
+  mutable bool raster_made_ = false;
+  mutable double rx0_ = 0.0, rz0_ = 0.0, rc_ = 1.0;
+  mutable int rnx_ = 0, rnz_ = 0;
+  mutable std::vector<int> raster_label_;        // per cell: -1 solid, else its free component
+  mutable std::vector<char> label_reaches_border_;
+
   // scratch
   mutable std::vector<std::uint32_t> rect_stamp_, cell_stamp_;
   mutable std::uint32_t stamp_ = 0;
   mutable std::vector<double> hidden_beyond_;  // per direction bin: every point farther is hidden
-  mutable int uncovered_ = 0;                  // bins with nothing in front yet
+  mutable std::vector<int> open_bins_;         // the sweep's open directions
   mutable std::uint64_t work_ = 0;
 };
 
@@ -136,10 +159,11 @@ struct PathResult {
 // The shortest polyline a -> b outside every rectangle of `index`: a straight line when nothing
 // blocks it, else A* over the visibility graph of the start, the goal and the index's corners.
 // No path (nullopt) when there is none no longer than `max_length`, or when the search would do
-// more than `budget` units of work (FootprintIndex::work).
+// more than `budget` units of work (FootprintIndex::work). A search that grows long asks
+// FootprintIndex::WalledIn once, unless `ask_raster` is false (for tests: the search alone).
 PathResult ShortestPath(const Vec2& a, const Vec2& b, const FootprintIndex& index,
                         double max_length = std::numeric_limits<double>::infinity(),
-                        std::uint64_t budget = std::numeric_limits<std::uint64_t>::max());
+                        std::uint64_t budget = std::numeric_limits<std::uint64_t>::max(), bool ask_raster = true);
 
 // The reference search (the planner's before the index): every node against every other, every
 // segment against every rectangle. For tests: ShortestPath must give exactly its path.
@@ -148,7 +172,8 @@ std::optional<std::vector<Vec2>> ShortestPathLinear(const Vec2& a, const Vec2& b
 
 // The rectangles (indices into `rects`, unique, by direction) that rays from p in `directions`
 // directions around it enter first: what a walled-in place is walled in by. Linear.
-std::vector<int> Surrounding(const std::vector<Rect>& rects, const Vec2& p, int directions = 64);
+// `open`, when given, receives how many of the rays enter none.
+std::vector<int> Surrounding(const std::vector<Rect>& rects, const Vec2& p, int directions = 64, int* open = nullptr);
 
 // Drops repeated points and points where the path goes straight on (turns under 0.01 deg).
 std::vector<Vec2> Simplify(const std::vector<Vec2>& path);

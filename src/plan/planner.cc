@@ -42,7 +42,7 @@ constexpr double kMaxExtent = 1e3;       // m, every place and size in a scene i
 // the planner's work budget (docs/planner.md): obstacles and chairs in a scene, and the path
 // searches' segment-rectangle tests and swept grid cells over the whole plan (replans included)
 constexpr std::size_t kMaxObstacles = 20000;
-constexpr std::uint64_t kMaxSearchWork = 400000000;
+constexpr std::uint64_t kMaxSearchWork = 20000000;
 
 // step counts to try for a stretch, nearest the preferred count n0 first: n0, n0 + 1, n0 - 1, ...
 std::vector<int> StepCountsNear(int n0) {
@@ -384,7 +384,12 @@ Expected<std::vector<Vec2>> Planner::Route(const std::vector<Vec2>& points, cons
       }
       // what walls the start or the goal in: the footprints met looking out from it
       if (found.failure == PathFailure::kStartEnclosed || found.failure == PathFailure::kGoalEnclosed) {
-        const Vec2& walled = found.failure == PathFailure::kGoalEnclosed ? points[i + 1] : points[i];
+        // (a search that ran out of nodes on the start's side: the start is the walled-in one
+        // unless it can see out)
+        int start_sees_out = 0;
+        if (found.failure == PathFailure::kStartEnclosed) plan::Surrounding(rects, points[i], 64, &start_sees_out);
+        const bool goal = found.failure == PathFailure::kGoalEnclosed || start_sees_out > 0;
+        const Vec2& walled = goal ? points[i + 1] : points[i];
         std::vector<int> sources;
         for (int r : plan::Surrounding(rects, walled)) {
           const int source = rects[std::size_t(r)].source;
@@ -974,6 +979,7 @@ Expected<Plan> Planner::Run() {
       for (const Vec2& p : path) std::fprintf(stderr, "path %s\n", Point(p).c_str());
     }
 
+    if (debug_) std::fprintf(stderr, "(search work so far    %9llu)\n", static_cast<unsigned long long>(search_work_));
     Stamp("routes");
     auto plan = Generate(path, start_chair, goal_chair, first, first_heading);
     if (!plan) return fail(plan.error());

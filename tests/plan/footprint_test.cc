@@ -226,6 +226,66 @@ TEST(ShortestPath, NoPathWithinTheLimit) {
   EXPECT_EQ(tried, 5);
 }
 
+// a large walled-in part: a square of 0.5 m boxes 0.4 m apart round 12 m x 12 m, a field of
+// boxes inside and outside it
+Layout LargeEnclosure(std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  Layout l;
+  int source = 0;
+  for (double t = -6.0; t <= 6.0; t += 0.4) {
+    for (const Vec2& c : {Vec2(t, -6.0), Vec2(t, 6.0), Vec2(-6.0, t), Vec2(6.0, t)}) {
+      l.rects.push_back(Rect::FromBox(MakeBox(c, 0.5, 0.5, 0.0), 0.3, source++));
+    }
+  }
+  for (int i = 0; i < 400; ++i) {
+    const Vec2 c(Uniform(rng, -10.0, 10.0), Uniform(rng, -10.0, 10.0));
+    if (std::abs(std::abs(c.x()) - 6.0) < 1.5 || std::abs(std::abs(c.y()) - 6.0) < 1.5) continue;
+    l.rects.push_back(Rect::FromBox(MakeBox(c, Uniform(rng, 0.2, 0.6), Uniform(rng, 0.2, 0.6), Uniform(rng, -kPi, kPi)), 0.3, source++));
+  }
+  l.lo = Vec2(-11.0, -11.0), l.hi = Vec2(11.0, 11.0);
+  return l;
+}
+
+TEST(FootprintIndex, TheRasterProvesOnlyWhatTheSearchFinds) {
+  const Layout l = LargeEnclosure(14);
+  ASSERT_GE(l.rects.size(), FootprintIndex::kRasterRects);
+  const FootprintIndex index(l.rects);
+  EXPECT_EQ(index.WalledIn(Vec2(-10.8, -10.8), Vec2(0.3, 0.2)), std::optional<int>(1));
+  EXPECT_EQ(index.WalledIn(Vec2(0.3, 0.2), Vec2(-10.8, -10.8)), std::optional<int>(0));
+  EXPECT_EQ(index.WalledIn(Vec2(-10.8, -10.8), Vec2(10.8, 10.7)), std::nullopt);
+  EXPECT_EQ(index.WalledIn(Vec2(-4.9, -4.9), Vec2(4.9, 4.8)), std::nullopt);
+  // wherever it says apart, the search alone (no raster) finds no path; where it is silent, the
+  // search finds one unless a place lies in a footprint or in a pocket
+  std::mt19937_64 rng(15);
+  int apart = 0, together = 0;
+  auto free_point = [&] {
+    Vec2 p = Draw(rng, l);
+    while (index.Inside(p)) p = Draw(rng, l);
+    return p;
+  };
+  for (int q = 0; q < 24; ++q) {
+    const Vec2 a = free_point(), b = free_point();
+    const std::optional<int> walled = index.WalledIn(a, b);
+    const PathResult search = ShortestPath(a, b, index, std::numeric_limits<double>::infinity(),
+                                           std::numeric_limits<std::uint64_t>::max(), false);
+    if (walled) {
+      ++apart;
+      EXPECT_FALSE(search.path.has_value()) << "(" << a.x() << ", " << a.y() << ") to (" << b.x() << ", " << b.y() << ")";
+      // and the search that asks it says which one is walled in
+      const PathResult asking = ShortestPath(a, b, index);
+      EXPECT_FALSE(asking.path.has_value());
+      const bool a_inside = a.cwiseAbs().maxCoeff() < 6.0, b_inside = b.cwiseAbs().maxCoeff() < 6.0;
+      if (a_inside != b_inside) {
+        EXPECT_EQ(*walled, b_inside ? 1 : 0);
+      }
+    } else {
+      together += search.path.has_value();
+    }
+  }
+  EXPECT_GT(apart, 5);
+  EXPECT_GT(together, 5);
+}
+
 TEST(ShortestPath, StopsAtTheWorkBudget) {
   const Layout l = RandomLayout(9, 400, 25.0);
   const FootprintIndex index(l.rects);
