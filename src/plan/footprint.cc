@@ -116,7 +116,8 @@ const Rect* Blocker(const std::vector<Rect>& rects, const Vec2& a, const Vec2& b
 
 // --- the grid ------------------------------------------------------------------------------------
 
-FootprintIndex::FootprintIndex(std::vector<Rect> rects, std::span<const Vec2> extra_points) : rects_(std::move(rects)) {
+FootprintIndex::FootprintIndex(std::vector<Rect> rects, std::span<const Vec2> extra_points, FootprintTuning tuning)
+    : rects_(std::move(rects)), tuning_(tuning) {
   Vec2 lo = Vec2::Constant(kInf), hi = Vec2::Constant(-kInf);
   for (const Rect& r : rects_) {
     lo = lo.cwiseMin(r.lo - Vec2::Constant(2.0 * kCornerPush));
@@ -311,6 +312,10 @@ void FootprintIndex::VisitCell(int cell, const Vec2& p, std::vector<int>* out) c
 // directions; the sweep ends when none is open or the grid ends. Last, every corner collected
 // that lies beyond the hiding distance of its direction is dropped.
 void FootprintIndex::VisibleCandidates(const Vec2& p, std::vector<int>* out) const {
+  if (corners_.size() < tuning_.sweep_corners) {
+    for (std::size_t i = 0; i < corners_.size(); ++i) out->push_back(int(i));
+    return;
+  }
   if (++stamp_ == 0) std::fill(rect_stamp_.begin(), rect_stamp_.end(), 0), std::fill(cell_stamp_.begin(), cell_stamp_.end(), 0), stamp_ = 1;
   std::fill(hidden_beyond_.begin(), hidden_beyond_.end(), kInf);
   const std::size_t start = out->size();
@@ -449,7 +454,7 @@ void FootprintIndex::MakeRaster() const {
 }
 
 std::optional<int> FootprintIndex::WalledIn(const Vec2& a, const Vec2& b) const {
-  if (rects_.size() < kRasterRects) return std::nullopt;
+  if (rects_.size() < tuning_.raster_rects) return std::nullopt;
   if (!raster_made_) MakeRaster();
   const int la = raster_label_[std::size_t(RasterCell(a))], lb = raster_label_[std::size_t(RasterCell(b))];
   if (la < 0 || lb < 0 || la == lb) return std::nullopt;
@@ -487,7 +492,7 @@ PathResult ShortestPath(const Vec2& a, const Vec2& b, const FootprintIndex& inde
   std::vector<int> queue = {1};
   std::size_t head = 0;
   back[1] = 1;
-  bool backward = true;
+  bool backward = corners.size() >= index.tuning().backward_corners;
   std::vector<int> candidates;
   bool raster_asked = !ask_raster;
   while (!open.empty()) {

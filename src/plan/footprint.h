@@ -63,6 +63,15 @@ struct Rect {
 // when none does. Linear: for the few tests outside the search.
 const Rect* Blocker(const std::vector<Rect>& rects, const Vec2& a, const Vec2& b, int skip = -1);
 
+// From what size on FootprintIndex's shortcuts pay (below, doing without them is quicker; the
+// results are the same either way). Tests set them to 0 to put every shortcut to work on small
+// layouts.
+struct FootprintTuning {
+  std::size_t sweep_corners = 256;      // fewer corners: every corner is a candidate
+  std::size_t backward_corners = 1024;  // fewer corners: no backward search beside the A*
+  std::size_t raster_rects = 256;       // fewer rectangles: WalledIn is never conclusive
+};
+
 // A uniform grid of square cells over the rectangles' bounding boxes, and the visibility graph's
 // corner nodes (every rectangle corner, Rect::Corner, that no rectangle contains), in the order of
 // the rectangles and their corners. Built once per set of rectangles; its queries give exactly
@@ -71,7 +80,8 @@ class FootprintIndex {
  public:
   // `extra_points` are places the queries will start from (start, waypoints, goal): the grid
   // covers them too
-  explicit FootprintIndex(std::vector<Rect> rects, std::span<const Vec2> extra_points = {});
+  explicit FootprintIndex(std::vector<Rect> rects, std::span<const Vec2> extra_points = {}, FootprintTuning tuning = {});
+  const FootprintTuning& tuning() const { return tuning_; }
 
   const std::vector<Rect>& rects() const { return rects_; }
   const std::vector<Vec2>& corners() const { return corners_; }
@@ -96,11 +106,10 @@ class FootprintIndex {
   // lies wholly inside one rectangle shrunk by kShrink; every path the search could find runs
   // through 8-connected free cells, so a and b in different components of the free cells have
   // no path between them. Inconclusive (nullopt) when they share a component, when either lies
-  // in a solid cell, and for fewer than kRasterRects rectangles (the search alone is quick
+  // in a solid cell, and for fewer than FootprintTuning::raster_rects rectangles (the search alone is quick
   // there). The raster is made at the first call. Returns 0 for a, 1 for b: the one whose
   // component does not reach the raster's border (b when neither does).
   std::optional<int> WalledIn(const Vec2& a, const Vec2& b) const;
-  static constexpr std::size_t kRasterRects = 256;
 
   // work done so far: rectangle tests and cells passed in Blocked and FirstBlocker, cells swept
   // and rasterized
@@ -117,6 +126,7 @@ class FootprintIndex {
   void VisitCell(int cell, const Vec2& p, std::vector<int>* out) const;
 
   std::vector<Rect> rects_;
+  FootprintTuning tuning_;
   std::vector<Vec2> corners_;
   std::vector<int> corner_rects_;
   double x0_ = 0.0, z0_ = 0.0, h_ = 1.0;

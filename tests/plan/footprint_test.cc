@@ -88,6 +88,9 @@ void ExpectSamePath(const std::optional<std::vector<Vec2>>& fast, const std::opt
   }
 }
 
+// every shortcut on, whatever the size
+constexpr FootprintTuning kEverything{0, 0, 0};
+
 std::vector<Layout> Layouts() {
   return {RandomLayout(1, 30, 10.0), RandomLayout(2, 80, 12.0), RandomLayout(3, 150, 10.0), AlignedLayout(4, 9),
           AlignedLayout(5, 12), WalledLayout(6), WalledLayout(7)};
@@ -96,7 +99,7 @@ std::vector<Layout> Layouts() {
 TEST(FootprintIndex, QueriesMatchTheLinearOnes) {
   std::mt19937_64 rng(11);
   for (const Layout& l : Layouts()) {
-    const FootprintIndex index(l.rects);
+    const FootprintIndex index(l.rects, {}, kEverything);
     int blocked = 0;
     for (int q = 0; q < 3000; ++q) {
       const Vec2 a = Draw(rng, l);
@@ -134,7 +137,7 @@ TEST(FootprintIndex, QueriesMatchTheLinearOnes) {
 TEST(FootprintIndex, CandidatesHoldEveryVisibleCorner) {
   std::mt19937_64 rng(12);
   for (const Layout& l : Layouts()) {
-    const FootprintIndex index(l.rects);
+    const FootprintIndex index(l.rects, {}, kEverything);
     std::size_t visible = 0, candidates = 0;
     for (int q = 0; q < 60; ++q) {
       // from corners (the search's nodes) and from anywhere
@@ -157,7 +160,7 @@ TEST(FootprintIndex, CandidatesHoldEveryVisibleCorner) {
 TEST(FootprintIndex, CandidatesAreFewInADenseField) {
   // the sweep stops where nearer boxes hide everything: far fewer candidates than corners
   const Layout l = RandomLayout(13, 1500, 40.0);
-  const FootprintIndex index(l.rects);
+  const FootprintIndex index(l.rects, {}, kEverything);
   std::vector<int> found;
   for (int k = 0; k < 20; ++k) index.VisibleCandidates(index.corners()[std::size_t(k) * 97], &found);
   EXPECT_LT(found.size() / 20, index.corners().size() / 10) << found.size() / 20 << " of " << index.corners().size();
@@ -167,12 +170,14 @@ TEST(ShortestPath, SameAsTheReferenceSearch) {
   std::mt19937_64 rng(21);
   int paths = 0, none = 0;
   for (const Layout& l : Layouts()) {
-    const FootprintIndex index(l.rects);
+    // every shortcut, and the planner's defaults
+    const FootprintIndex index(l.rects, {}, kEverything), planners(l.rects);
     for (int q = 0; q < 12; ++q) {
       const Vec2 a = Draw(rng, l), b = q % 3 == 0 ? Vec2(0.0, 0.0) : Draw(rng, l);
       // no limit, a generous one and a tight one
       for (double max_length : {std::numeric_limits<double>::infinity(), 2.0 * (b - a).norm() + 1.0, 1.05 * (b - a).norm()}) {
         const PathResult fast = ShortestPath(a, b, index, max_length);
+        ExpectSamePath(ShortestPath(a, b, planners, max_length).path, fast.path, "defaults");
         const auto reference = ShortestPathLinear(a, b, l.rects, max_length);
         ExpectSamePath(fast.path, reference, "layout with " + std::to_string(l.rects.size()) + " rects, query " + std::to_string(q));
         paths += fast.path.has_value();
@@ -186,7 +191,7 @@ TEST(ShortestPath, SameAsTheReferenceSearch) {
 
 TEST(ShortestPath, AWalledInGoalOrStartIsFoundAtOnce) {
   const Layout l = WalledLayout(8);
-  const FootprintIndex index(l.rects);
+  const FootprintIndex index(l.rects, {}, kEverything);
   const Vec2 outside(-8.5, -8.5), inside(0.0, 0.0);
   const PathResult goal = ShortestPath(outside, inside, index);
   EXPECT_FALSE(goal.path.has_value());
@@ -209,7 +214,7 @@ TEST(ShortestPath, AWalledInGoalOrStartIsFoundAtOnce) {
 
 TEST(ShortestPath, NoPathWithinTheLimit) {
   const Layout l = RandomLayout(10, 80, 12.0);
-  const FootprintIndex index(l.rects);
+  const FootprintIndex index(l.rects, {}, kEverything);
   std::mt19937_64 rng(10);
   int tried = 0;
   for (int q = 0; q < 200 && tried < 5; ++q) {
@@ -248,8 +253,8 @@ Layout LargeEnclosure(std::uint64_t seed) {
 
 TEST(FootprintIndex, TheRasterProvesOnlyWhatTheSearchFinds) {
   const Layout l = LargeEnclosure(14);
-  ASSERT_GE(l.rects.size(), FootprintIndex::kRasterRects);
-  const FootprintIndex index(l.rects);
+  ASSERT_GE(l.rects.size(), FootprintTuning{}.raster_rects);
+  const FootprintIndex index(l.rects, {}, kEverything);
   EXPECT_EQ(index.WalledIn(Vec2(-10.8, -10.8), Vec2(0.3, 0.2)), std::optional<int>(1));
   EXPECT_EQ(index.WalledIn(Vec2(0.3, 0.2), Vec2(-10.8, -10.8)), std::optional<int>(0));
   EXPECT_EQ(index.WalledIn(Vec2(-10.8, -10.8), Vec2(10.8, 10.7)), std::nullopt);
@@ -288,7 +293,7 @@ TEST(FootprintIndex, TheRasterProvesOnlyWhatTheSearchFinds) {
 
 TEST(ShortestPath, StopsAtTheWorkBudget) {
   const Layout l = RandomLayout(9, 400, 25.0);
-  const FootprintIndex index(l.rects);
+  const FootprintIndex index(l.rects, {}, kEverything);
   const PathResult unlimited = ShortestPath(Vec2(-0.9, -0.9), Vec2(25.9, 25.9), index);
   ASSERT_TRUE(unlimited.path.has_value());
   EXPECT_GT(unlimited.work, 1000u);
