@@ -13,7 +13,10 @@
 // Path search: a visibility graph over the corners of the obstacles' footprints, each grown by
 // the clearance radius (the body's half-width plus the margin) as a rectangle, searched with A*.
 // The path is the shortest polyline that keeps the body's centre line outside every grown
-// footprint; corners are where the character stops and turns.
+// footprint; corners are where the character stops and turns. A uniform grid over the footprints,
+// a sweep that looks for a node's edges only among the corners it may see, a search backward
+// from the goal beside the A* and a raster of the free floor keep this fast for thousands of
+// obstacles without changing a route (src/plan/footprint.h, docs/planner.md "The path").
 #pragma once
 
 #include <string>
@@ -67,7 +70,9 @@ struct Plan {
 // chair, the point) when the start, a waypoint or the goal is inside an obstacle, when no route
 // exists, when an overhang is lower than the lowest crouch, when a chair does not suit the body,
 // or when the generated clip would come closer to an obstacle than the margin (after planning
-// again up to four times, keeping further from the obstacle it came too close to).
+// again up to four times, keeping further from the obstacle it came too close to). Fails with
+// ErrorCode::kLimit, before any work, for more than 20 000 obstacles and chairs, and when the
+// path searches go over their work budget (20 million segment tests and grid cells, about 1 s).
 Expected<Plan> PlanScene(const Scene& scene, const Skeleton& skeleton);
 
 }  // namespace imhap
