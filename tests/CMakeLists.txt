@@ -10,7 +10,7 @@ endfunction()
 
 imhap_test(core_tests
   core/body_test.cc core/clip_test.cc core/curves_test.cc core/fast_math_test.cc core/kinematics_test.cc core/leg_ik_test.cc
-  core/quality_test.cc core/rom_test.cc core/skeleton_test.cc)
+  core/quality_test.cc core/rom_test.cc core/skeleton_test.cc core/zmp_test.cc)
 imhap_test(motion_tests motion/motion_test.cc motion/params_test.cc motion/sequence_test.cc motion/squat_test.cc
   motion/stand_up_test.cc motion/walk_test.cc motion/crouch_walk_test.cc motion/turn_test.cc)
 imhap_test(io_tests io/atomic_file_test.cc io/body_json_test.cc io/bvh_test.cc io/clip_json_test.cc

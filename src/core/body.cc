@@ -1,5 +1,6 @@
 #include "imhap/core/body.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -75,7 +76,80 @@ Status CheckWholeBody(const char* field, double value, const char* unit, double 
                                                " is outside [" + FormatNumber(lo) + ", " + FormatNumber(hi) + "] " + unit);
 }
 
+// radii of gyration about the segment CoM over segment length, Dempster via Winter 2009 Table
+// 4.1 (BIOMECH.md §2a), indexed by Joint; 0 marks the torso segments the table has no value for
+// (sacrum, pelvis, l5), which SegmentGyrationOf models as cylinders
+constexpr std::array<double, kJointCount> kGyrationPerLength = {
+    0.0,   0.0,                         // sacrum (massless), pelvis
+    0.323, 0.302, 0.475, 0.475,         // l thigh, leg, foot (hindfoot; the toes are massless)
+    0.323, 0.302, 0.475, 0.475,         // r
+    0.0,   0.495,                       // l5 (thorax + abdomen), head + neck
+    0.322, 0.303, 0.297,                // l upper arm, forearm, hand
+    0.322, 0.303, 0.297};               // r
+// radius of the torso cylinders: half Drillis & Contini's hip width (0.191 H, §2b)
+constexpr double kTorsoRadius = 0.5 * 0.191;
+// the thorax + abdomen mass spans vl5 (L4-L5) to C7-T1: this fraction of vl5 -> skullbase
+constexpr double kTrunkSpanOfL5 = (kC7Height - kVl5Height) / (kSkullbaseHeight - kVl5Height);
+
+Vec3 UnitOr(const Vec3& v, const Vec3& fallback) {
+  const double n = v.norm();
+  return n > 1e-12 ? Vec3(v / n) : fallback;
+}
+
 }  // namespace
+
+SegmentGyration SegmentGyrationOf(const Skeleton& sk, int joint) {
+  SegmentGyration g;
+  const Joint j = Joint(joint);
+  auto offset = [&](Joint child) { return sk.offsets[Index(child)]; };
+  auto site = [&](Site s) { return sk.site_offsets[Index(s)]; };
+  const Vec3 down = -Vec3::UnitY(), up = Vec3::UnitY();
+  switch (j) {
+    case Joint::kHumanoidRoot: g.axis = UnitOr(offset(Joint::kVl5), up); break;
+    case Joint::kSacroiliac: g.axis = up; break;
+    case Joint::kLHip: case Joint::kRHip: g.axis = UnitOr(offset(Joint(joint + 1)), down); break;
+    case Joint::kLKnee: case Joint::kRKnee: g.axis = UnitOr(offset(Joint(joint + 1)), down); break;
+    case Joint::kLTalocrural: case Joint::kRTalocrural:
+      g.axis = UnitOr(offset(Joint(joint + 1)), Vec3::UnitZ());
+      break;
+    case Joint::kLMetatarsophalangeal: g.axis = UnitOr(site(Site::kLToeTip), Vec3::UnitZ()); break;
+    case Joint::kRMetatarsophalangeal: g.axis = UnitOr(site(Site::kRToeTip), Vec3::UnitZ()); break;
+    case Joint::kVl5: g.axis = UnitOr(offset(Joint::kSkullbase), up); break;
+    case Joint::kSkullbase: g.axis = UnitOr(site(Site::kSkullTip), up); break;
+    case Joint::kLShoulder: case Joint::kRShoulder:
+    case Joint::kLElbow: case Joint::kRElbow: g.axis = UnitOr(offset(Joint(joint + 1)), down); break;
+    case Joint::kLRadiocarpal: g.axis = UnitOr(site(Site::kLHandTip), down); break;
+    case Joint::kRRadiocarpal: g.axis = UnitOr(site(Site::kRHandTip), down); break;
+  }
+  const double ratio = kGyrationPerLength[joint];
+  if (ratio > 0.0) {
+    // uniform solid cylinder of length L and radius r: k_t² = r²/4 + L²/12, k_a² = r²/2
+    const double length = sk.segment_length[joint];
+    g.transverse = ratio * length;
+    const double r2 = std::max(0.0, 4.0 * g.transverse * g.transverse - length * length / 3.0);
+    g.axial = std::sqrt(0.5 * r2);
+    return g;
+  }
+  double span = 0.0;
+  if (j == Joint::kSacroiliac) {
+    span = std::abs(sk.offsets[Index(Joint::kVl5)].y() - sk.offsets[Index(Joint::kSacroiliac)].y());
+  } else if (j == Joint::kVl5) {
+    span = kTrunkSpanOfL5 * sk.segment_length[joint];
+  } else {
+    span = sk.segment_length[joint];
+  }
+  const double r = kTorsoRadius * sk.stature;
+  g.transverse = std::sqrt(r * r / 4.0 + span * span / 12.0);
+  g.axial = r / std::sqrt(2.0);
+  return g;
+}
+
+Eigen::Matrix3d SegmentInertia(const Skeleton& sk, int joint) {
+  const SegmentGyration g = SegmentGyrationOf(sk, joint);
+  const double m = sk.segment_mass[joint];
+  const Eigen::Matrix3d aat = g.axis * g.axis.transpose();
+  return m * (g.transverse * g.transverse * (Eigen::Matrix3d::Identity() - aat) + g.axial * g.axial * aat);
+}
 
 std::span<const BodyPreset> BodyPresets() { return kPresets; }
 

@@ -2,6 +2,8 @@
 // (docs/body.md, ../shared/reference/BIOMECH.md §2) and overridable per segment.
 #pragma once
 
+#include <Eigen/Core>
+
 #include <array>
 #include <optional>
 #include <span>
@@ -69,5 +71,28 @@ Status SetBodyValue(BodyDescription* body, std::string_view key, double value);
 // Validates a description (positive finite lengths, non-negative finite masses, a positive total
 // mass, a stature in range) and builds the runtime skeleton; the error names the bad segment.
 Expected<Skeleton> BuildSkeleton(const BodyDescription& body);
+
+// --- segment inertia (docs/body.md, "Segment inertia") ---------------------------------------
+// Each segment is a rigid body with principal axes: `axis` along the segment (unit, in the
+// segment's joint frame, which at rest is parallel to the world) and any two axes across it.
+// `transverse` and `axial` are the radii of gyration (m) about the segment's CoM across and
+// along the segment. The transverse radius is Dempster's Rg/L via Winter 2009 Table 4.1
+// (BIOMECH.md §2a) times the segment length; the axial radius is that of the uniform solid
+// cylinder with the same length and transverse radius. The torso segments, for which the table
+// gives no radius, are solid cylinders over the span of their mass, half the hip width in radius.
+struct SegmentGyration {
+  Vec3 axis = Vec3::UnitY();
+  double transverse = 0.0;  // m
+  double axial = 0.0;       // m
+};
+
+// The principal-axes model of segment `joint` (the segment it drives) of `skeleton`. It needs
+// only the skeleton's lengths, offsets, sites and stature, so it works for every skeleton (a
+// preset, a body file, a loaded character or a clip file's skeleton).
+SegmentGyration SegmentGyrationOf(const Skeleton& skeleton, int joint);
+
+// Inertia tensor (kg m²) of segment `joint` about its CoM, in its joint frame:
+// m (k_t² (1 − a aᵀ) + k_a² a aᵀ). In the world: R I Rᵀ with R the joint's world orientation.
+Eigen::Matrix3d SegmentInertia(const Skeleton& skeleton, int joint);
 
 }  // namespace imhap
