@@ -7,6 +7,7 @@
 
 #include "imhap/core/format.h"
 #include "imhap/core/rom.h"
+#include "imhap/core/zmp.h"
 
 namespace imhap {
 namespace {
@@ -86,7 +87,8 @@ Status ValidateThresholds(const QualityThresholds& t) {
   const std::pair<const char*, double> values[] = {
       {"skate_mm", t.skate_mm}, {"penetration_mm", t.penetration_mm}, {"bone_drift_m", t.bone_drift_m},
       {"com_outside_mm", t.com_outside_mm}, {"rom_tolerance_deg", t.rom_tolerance_deg},
-      {"com_target_mm", t.com_target_mm}, {"consistency_m", t.consistency_m}};
+      {"com_target_mm", t.com_target_mm}, {"consistency_m", t.consistency_m},
+      {"zmp_outside_mm", t.zmp_outside_mm}};
   for (const auto& [name, value] : values) {
     if (!std::isfinite(value) || value < 0.0) {
       return MakeError(ErrorCode::kOutOfRange, std::string("threshold ") + name + " = " + FormatNumber(value) +
@@ -216,6 +218,62 @@ QualityReport CheckClip(const Clip& clip, const QualityThresholds& thresholds) {
     }
   }
 
+  // dynamic balance: the ZMP of each motion over its own frames (no derivative crosses a join)
+  {
+    report.zmp_points = ComputeZmp(clip);
+    const std::vector<double> distance = ZmpSupportDistance(clip, report.zmp_points);
+    report.zmp_distance_mm.resize(distance.size());
+    for (std::size_t f = 0; f < distance.size(); ++f) report.zmp_distance_mm[f] = distance[f] * 1000.0;
+    std::vector<ZmpMotionResult> results;
+    std::vector<bool> dynamic(n, false);
+    auto check_range = [&](const std::string& name, int first, int last, bool is_dynamic) {
+      ZmpMotionResult r;
+      r.motion = name;
+      r.first_frame = first;
+      r.last_frame = last;
+      r.dynamic = is_dynamic;
+      const std::vector<double> d = ZmpSupportDistance(clip, ComputeZmpRange(clip, first, last), first);
+      for (std::size_t i = 0; i < d.size(); ++i) {
+        const int f = first + int(i);
+        if (std::isinf(d[i])) {
+          ++r.unsupported_frames;
+        } else if (std::isnan(d[i])) {
+          if (clip.frames[f].contacts == 0) {
+            ++r.unsupported_frames;
+          } else if (r.undefined_frames++ == 0) {
+            r.first_undefined_frame = f;
+          }
+        } else {
+          ++r.checked_frames;
+          const double mm = std::max(0.0, d[i] * 1000.0);
+          if (mm > thresholds.zmp_outside_mm) ++r.over_limit_frames;
+          if (mm > r.max_outside_mm) {
+            r.max_outside_mm = mm;
+            r.frame = f;
+          }
+        }
+      }
+      if (is_dynamic) {
+        for (int f = first; f <= last; ++f) dynamic[f] = true;
+        if (r.max_outside_mm > report.max_zmp_outside_mm) {
+          report.max_zmp_outside_mm = r.max_outside_mm;
+          report.zmp_outside_frame = r.frame;
+        }
+      }
+      results.push_back(r);
+    };
+    if (clip.motions.empty()) {
+      if (n > 0) check_range("", 0, n - 1, false);
+    }
+    for (const MotionRecord& motion : clip.motions) {
+      const int first = std::max(0, motion.first_frame), last = std::min(n - 1, motion.last_frame);
+      if (first > last) continue;
+      check_range(motion.motion, first, last, motion.dynamic);
+    }
+    report.zmp = std::move(results);
+    report.dynamic_frames = int(std::count(dynamic.begin(), dynamic.end(), true));
+  }
+
   // range of motion
   for (const RomLimit& limit : RomLimits()) {
     const int j = Index(limit.joint);
@@ -273,6 +331,18 @@ QualityReport CheckClip(const Clip& clip, const QualityThresholds& thresholds) {
     fail("centre of mass " + FormatFixed(report.max_com_outside_mm, 3) +
          " mm outside the support at frame " + std::to_string(report.com_outside_frame) +
          " (limit " + FormatNumber(thresholds.com_outside_mm) + " mm)");
+  }
+  for (const ZmpMotionResult& z : report.zmp) {
+    if (!z.dynamic) continue;
+    if (!(z.max_outside_mm <= thresholds.zmp_outside_mm)) {
+      fail(z.motion + ": zero-moment point " + FormatFixed(z.max_outside_mm, 3) + " mm outside the support at frame " +
+           std::to_string(z.frame) + " (" + std::to_string(z.over_limit_frames) + " frames over the limit " +
+           FormatNumber(thresholds.zmp_outside_mm) + " mm)");
+    }
+    if (z.undefined_frames > 0) {
+      fail(z.motion + ": no zero-moment point at frame " + std::to_string(z.first_undefined_frame) + " (" +
+           std::to_string(z.undefined_frames) + " frames): the body falls faster than gravity while a contact is planted");
+    }
   }
   for (const RomViolation& v : report.rom_violations) {
     fail(v.joint + " " + v.movement + " " + FormatFixed(v.angle_degrees, 2) + " deg at frame " +

@@ -6,6 +6,7 @@
 #include <string_view>
 
 #include "imhap/core/format.h"
+#include "imhap/core/zmp.h"
 #include "json_util.h"
 
 namespace imhap {
@@ -76,7 +77,7 @@ void AppendKey(std::string* out, std::string_view key) {
 }
 
 // one frame as a single line of JSON; written by hand because it is the bulk of every file
-void AppendFrame(const Clip& clip, const ClipFrame& f, std::string* out) {
+void AppendFrame(const Clip& clip, const ClipFrame& f, const Vec3& zmp, std::string* out) {
   out->append("{\"time\":");
   AppendNumber(out, f.time);
   out->append(",\"motion\":");
@@ -115,6 +116,13 @@ void AppendFrame(const Clip& clip, const ClipFrame& f, std::string* out) {
   }
   out->append("},\"com\":");
   AppendArray(out, {f.com.x(), f.com.y(), f.com.z()});
+  // the zero-moment point (zmp.h), null where it does not exist
+  out->append(",\"zmp\":");
+  if (std::isfinite(zmp.x()) && std::isfinite(zmp.z())) {
+    AppendArray(out, {zmp.x(), 0.0, zmp.z()});
+  } else {
+    out->append("null");
+  }
   out->append(",\"contacts\":[");
   bool first = true;
   for (int s = 0; s < kSiteCount; ++s) {
@@ -148,6 +156,7 @@ std::string ClipToJson(const Clip& clip) {
     jm["first_frame"] = m.first_frame;
     jm["last_frame"] = m.last_frame;
     jm["quasi_static"] = m.quasi_static;
+    jm["dynamic"] = m.dynamic;
     detail::WriteParameters(&jm, m.parameters, Json());
     jm["phases"] = m.phases;
     Json targets = Json::array();
@@ -184,9 +193,10 @@ std::string ClipToJson(const Clip& clip) {
   text.reserve(header.size() + clip.frames.size() * 2600);
   text.append(header, 0, at);
   text += "\"frames\": [";
+  const std::vector<Vec3> zmp = ComputeZmp(clip);
   for (std::size_t i = 0; i < clip.frames.size(); ++i) {
     text += i ? ",\n    " : "\n    ";
-    AppendFrame(clip, clip.frames[i], &text);
+    AppendFrame(clip, clip.frames[i], zmp[i], &text);
   }
   text += clip.frames.empty() ? "]" : "\n  ]";
   text.append(header, at + placeholder.size(), std::string::npos);
@@ -304,6 +314,7 @@ Expected<Clip> ClipFromJson(std::string_view text, const std::string& source) {
     m.first_frame = first->get<int>();
     m.last_frame = last->get<int>();
     if (const Json* q = Member(jm, "quasi_static"); q && q->is_boolean()) m.quasi_static = q->get<bool>();
+    if (const Json* d = Member(jm, "dynamic"); d && d->is_boolean()) m.dynamic = d->get<bool>();
     if (const Json* phases = Member(jm, "phases"); phases && phases->is_array()) {
       for (const Json& p : *phases) {
         if (p.is_string()) m.phases.push_back(p.get<std::string>());
@@ -449,6 +460,11 @@ Expected<Clip> ClipFromJson(std::string_view text, const std::string& source) {
     auto c = GetVec3(*com, source, path + ".com");
     if (!c) return c.error();
     f.com = *c;
+    // optional; recomputed from the positions wherever it is needed, so only its form is checked
+    if (const Json* zmp = Member(jf, "zmp"); zmp && !zmp->is_null()) {
+      auto z = GetVec3(*zmp, source, path + ".zmp");
+      if (!z) return z.error();
+    }
     const Json* contacts = Member(jf, "contacts");
     if (!contacts || !contacts->is_array()) return FieldError(source, path + ".contacts", "missing or not an array");
     for (const Json& name : *contacts) {

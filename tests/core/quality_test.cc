@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include "fixture.h"
+#include "imhap/core/format.h"
+#include "imhap/core/zmp.h"
 
 namespace imhap {
 namespace {
@@ -126,6 +128,151 @@ TEST(Quality, SupportRegionIsTheHullOfPlantedFeet) {
   ClipFrame lifted = f;
   lifted.contacts = 0;
   EXPECT_TRUE(std::isinf(SupportDistance(sk, lifted, Vec2(0, 0))));
+}
+
+// a standing body whose root accelerates forward at `a` while the feet stay planted where
+// they began: the ZMP moves (h/g) a behind the CoM projection
+// (the feet go along, so they skate: Lenient() lets that pass)
+Clip LeaningClip(int frames, double a) {
+  Clip clip = StandingClip(frames);
+  for (ClipFrame& f : clip.frames) {
+    f.pose.root_translation.z() += 0.5 * a * f.time * f.time;
+    ForwardKinematics(clip.skeleton, f.pose, &f.model);
+    f.com = CenterOfMass(clip.skeleton, f.model);
+  }
+  clip.motions[0].quasi_static = false;
+  return clip;
+}
+
+// every threshold but the ZMP's out of the way
+QualityThresholds Lenient() {
+  QualityThresholds t;
+  t.skate_mm = 1e3;
+  return t;
+}
+
+TEST(Quality, ReportsTheZeroMomentPointOfEveryMotion) {
+  const QualityReport still = CheckClip(StandingClip(10));
+  ASSERT_EQ(still.zmp.size(), 1u);
+  EXPECT_EQ(still.zmp[0].motion, "stand");
+  EXPECT_EQ(still.zmp[0].checked_frames, 10);
+  EXPECT_EQ(still.zmp[0].max_outside_mm, 0.0);
+  EXPECT_EQ(still.zmp[0].frame, -1);
+  ASSERT_EQ(still.zmp_distance_mm.size(), 10u);
+  EXPECT_LT(still.zmp_distance_mm[5], -40.0);  // the CoM is 4 cm and more inside the feet
+  // 1 m/s² forward: the ZMP is h/g · 1 ≈ 10 cm behind the CoM, ≈ 5.7 cm behind the heels, in
+  // every frame (the feet go along)
+  const Clip leaning = LeaningClip(10, 1.0);
+  const QualityReport r = CheckClip(leaning, Lenient());
+  ASSERT_EQ(r.zmp.size(), 1u);
+  for (int f = 0; f < 10; ++f) {
+    const ClipFrame& frame = leaning.frames[f];
+    const double heel_z = frame.model.site_positions[Index(Site::kLHeel)].z();
+    const double expected_mm = (heel_z - (frame.com.z() - frame.com.y() / kGravity * 1.0)) * 1000.0;
+    EXPECT_GT(expected_mm, 50.0);
+    EXPECT_NEAR(r.zmp_distance_mm[f], expected_mm, 1e-6) << f;
+    EXPECT_NEAR(r.zmp[0].max_outside_mm, expected_mm, 1e-6) << f;
+  }
+  EXPECT_GE(r.zmp[0].frame, 0);
+  EXPECT_EQ(r.zmp[0].over_limit_frames, 10);
+  // not a dynamic motion: reported, not failed
+  EXPECT_FALSE(r.zmp[0].dynamic);
+  EXPECT_TRUE(r.passed()) << r.failures.front();
+  EXPECT_EQ(r.max_zmp_outside_mm, 0.0);
+  EXPECT_EQ(r.dynamic_frames, 0);
+  // marked dynamic it fails, with the frame and the limit
+  Clip dynamic = leaning;
+  dynamic.motions[0].dynamic = true;
+  const QualityReport d = CheckClip(dynamic, Lenient());
+  ASSERT_FALSE(d.passed());
+  EXPECT_EQ(d.dynamic_frames, 10);
+  EXPECT_NEAR(d.max_zmp_outside_mm, r.zmp[0].max_outside_mm, 1e-12);
+  EXPECT_EQ(d.zmp_outside_frame, r.zmp[0].frame);
+  EXPECT_EQ(d.failures.back(), "stand: zero-moment point " + FormatFixed(r.zmp[0].max_outside_mm, 3) +
+                                   " mm outside the support at frame " + std::to_string(r.zmp[0].frame) +
+                                   " (10 frames over the limit 20 mm)");
+  // a looser limit passes it
+  QualityThresholds loose = Lenient();
+  loose.zmp_outside_mm = 100.0;
+  EXPECT_TRUE(CheckClip(dynamic, loose).passed());
+  // 0.2 m/s² stays within the default 2 cm
+  Clip gentle = LeaningClip(10, 0.2);
+  gentle.motions[0].dynamic = true;
+  EXPECT_TRUE(CheckClip(gentle, Lenient()).passed());
+}
+
+TEST(Quality, ZeroMomentPointOfEachMotionStopsAtItsJoin) {
+  // standing, then accelerating: two motions sharing frame 5; the first is still in its own
+  // frames and its ZMP stays inside, the second's is outside
+  Clip clip = LeaningClip(11, 1.0);
+  const Clip still = StandingClip(6);
+  for (int f = 0; f <= 5; ++f) {
+    const double t = clip.frames[f].time;
+    clip.frames[f] = still.frames[f];
+    clip.frames[f].time = t;
+  }
+  // the second motion starts from rest at frame 5
+  const Clip moving = LeaningClip(6, 1.0);
+  for (int f = 5; f <= 10; ++f) {
+    const double t = clip.frames[f].time;
+    clip.frames[f] = moving.frames[f - 5];
+    clip.frames[f].time = t;
+  }
+  clip.motions[0].last_frame = 5;
+  clip.motions[0].dynamic = true;
+  MotionRecord go = clip.motions[0];
+  go.motion = "go";
+  go.first_frame = 5;
+  go.last_frame = 10;
+  clip.motions.push_back(go);
+  const QualityReport r = CheckClip(clip, Lenient());
+  ASSERT_EQ(r.zmp.size(), 2u);
+  EXPECT_EQ(r.zmp[0].max_outside_mm, 0.0);
+  EXPECT_EQ(r.zmp[0].checked_frames, 6);
+  EXPECT_GT(r.zmp[1].max_outside_mm, 40.0);
+  EXPECT_GE(r.zmp[1].frame, 5);
+  EXPECT_EQ(r.dynamic_frames, 11);
+  ASSERT_EQ(r.failures.size(), 1u);
+  EXPECT_EQ(r.failures[0].rfind("go: zero-moment point", 0), 0u) << r.failures[0];
+}
+
+TEST(Quality, ZeroMomentPointUndefinedWhilePlantedFailsADynamicMotion) {
+  // the body drops faster than gravity with the feet planted: no ZMP exists
+  Clip clip = StandingClip(5);
+  for (ClipFrame& f : clip.frames) {
+    const auto sites = f.model.site_positions;
+    f.pose.root_translation.y() -= 0.5 * 2.0 * kGravity * f.time * f.time;
+    ForwardKinematics(clip.skeleton, f.pose, &f.model);
+    f.com = CenterOfMass(clip.skeleton, f.model);
+    f.model.site_positions = sites;
+  }
+  clip.motions[0].quasi_static = false;
+  QualityReport r = CheckClip(clip);
+  EXPECT_EQ(r.zmp[0].undefined_frames, 5);
+  EXPECT_EQ(r.zmp[0].first_undefined_frame, 0);
+  EXPECT_TRUE(std::isnan(r.zmp_points[2].x()));
+  clip.motions[0].dynamic = true;
+  r = CheckClip(clip);
+  bool found = false;
+  for (const std::string& f : r.failures) {
+    found = found || f == "stand: no zero-moment point at frame 0 (5 frames): the body falls faster than gravity while a "
+                          "contact is planted";
+  }
+  EXPECT_TRUE(found);
+  // in flight (nothing planted) the frames are counted, not checked
+  for (ClipFrame& f : clip.frames) f.contacts = 0;
+  r = CheckClip(clip);
+  EXPECT_EQ(r.zmp[0].unsupported_frames, 5);
+  EXPECT_EQ(r.zmp[0].undefined_frames, 0);
+}
+
+TEST(Quality, ZmpThresholdMustBeNonNegative) {
+  QualityThresholds t;
+  EXPECT_EQ(t.zmp_outside_mm, 20.0);
+  t.zmp_outside_mm = -1;
+  const Status s = ValidateThresholds(t);
+  ASSERT_FALSE(s);
+  EXPECT_EQ(s.error().message, "threshold zmp_outside_mm = -1 must be a non-negative number");
 }
 
 }  // namespace

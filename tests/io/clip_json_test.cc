@@ -4,6 +4,7 @@
 
 #include "fixture.h"
 #include "imhap/core/quality.h"
+#include "imhap/core/zmp.h"
 #include "imhap/motion/motion.h"
 #include "imhap/motion/sequence.h"
 
@@ -86,9 +87,65 @@ TEST(ClipJson, HoldsTheDocumentedFields) {
   for (const char* field : {"\"format\": \"imhap-clip\"", "\"fps\": 30.0", "\"skeleton\"", "\"segment_mass\"",
                             "\"keyframes\"", "\"name\": \"K2\"", "\"positions\":{\"humanoid_root\"", "\"l_heel\":[",
                             "\"com\":[", "\"contacts\":[\"l_heel\"", "\"rotations\":{", "\"phase\":\"K1-K2\"",
-                            "\"chair_height\": 0.45"}) {
+                            "\"chair_height\": 0.45", "\"zmp\":[", "\"dynamic\": false"}) {
     EXPECT_NE(text.find(field), std::string::npos) << field;
   }
+}
+
+// the "zmp" of frame `index` as written: [x, y, z], or NaNs for null
+Vec3 WrittenZmp(const std::string& text, int index) {
+  std::size_t at = text.find("\"frames\": [");
+  for (int i = 0; i <= index; ++i) at = text.find("\"zmp\":", at + 1);
+  at += 6;
+  if (text.compare(at, 4, "null") == 0) return Vec3::Constant(std::nan(""));
+  Vec3 v;
+  EXPECT_EQ(std::sscanf(text.c_str() + at, "[%lf,%lf,%lf]", &v.x(), &v.y(), &v.z()), 3);
+  return v;
+}
+
+TEST(ClipJson, WritesTheZeroMomentPointOfEveryFrame) {
+  const Clip clip = Generated("stand-up");
+  const std::string text = ClipToJson(clip);
+  const std::vector<Vec3> zmp = ComputeZmp(clip);
+  for (int f : {0, 7, 20, int(clip.frames.size()) - 1}) {
+    const Vec3 w = WrittenZmp(text, f);
+    EXPECT_EQ(w.y(), 0.0);
+    IMHAP_EXPECT_VEC_NEAR(w, zmp[f], 1e-9) << "frame " << f;
+  }
+  // standing still at the end: the CoM projection
+  const ClipFrame& last = clip.frames.back();
+  EXPECT_NEAR(zmp.back().x(), last.com.x(), 1e-3);
+  // where the ZMP does not exist it is null: a squat dropping at 2 g
+  Clip falling = Generated("squat");
+  for (ClipFrame& f : falling.frames) {
+    const Vec3 drop(0, -kGravity * f.time * f.time, 0);
+    for (Vec3& p : f.model.joint_positions) p += drop;
+    for (Vec3& p : f.model.site_positions) p += drop;
+    f.com += drop;
+  }
+  const std::vector<Vec3> wz = ComputeZmp(falling);
+  const std::string wtext = ClipToJson(falling);
+  for (std::size_t f = 0; f < wz.size(); ++f) {
+    EXPECT_TRUE(std::isnan(wz[f].x())) << f;
+    EXPECT_TRUE(std::isnan(WrittenZmp(wtext, int(f)).x())) << f;
+  }
+  EXPECT_NE(wtext.find("\"zmp\":null,\"contacts\""), std::string::npos);
+  // read back: accepted, and the motions' dynamic flag survives
+  Clip flagged = clip;
+  flagged.motions[0].dynamic = true;
+  auto back = ClipFromJson(ClipToJson(flagged), "d.json");
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_TRUE(back->motions[0].dynamic);
+  EXPECT_FALSE(ClipFromJson(text, "s.json")->motions[0].dynamic);
+  // the ZMP recomputed from the file agrees with the one written
+  const std::vector<Vec3> again = ComputeZmp(*back);
+  for (std::size_t f = 0; f < again.size(); ++f) IMHAP_EXPECT_VEC_NEAR(again[f], zmp[f], 1e-5) << f;
+  // a malformed zmp names the frame
+  std::string bad = text;
+  bad.replace(bad.find("\"zmp\":["), 7, "\"zmp\":[\"a\",");
+  auto err = ClipFromJson(bad, "z.json");
+  ASSERT_FALSE(err);
+  EXPECT_EQ(err.error().message, "z.json: frames[0].zmp: expected an array of 3 numbers");
 }
 
 TEST(ClipJson, TotalMassMustBeTheSumOfTheSegments) {

@@ -58,6 +58,9 @@ struct MotionRecord {
   int first_frame = 0;
   int last_frame = 0;                        // inclusive
   bool quasi_static = false;                 // the CoM must stay over the support every frame
+  // dynamically balanced: the zero-moment point (zmp.h) must stay within
+  // QualityThresholds::zmp_outside_mm of the support every frame; other motions only report it
+  bool dynamic = false;
   std::vector<ComTarget> com_targets;
   std::vector<std::string> notes;            // decisions the generator made, for the user
   // where the motion leaves the character, in the clip's world: the ground point under it
