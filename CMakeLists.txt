@@ -72,7 +72,7 @@ find_path(HTTPLIB_INCLUDE_DIR httplib.h REQUIRED)
 # Debian's cpp-httplib 0.11 is a compiled library (its header holds the declarations only)
 pkg_check_modules(IMHAP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_package(Threads REQUIRED)
-add_library(imhap_view src/view/playback.cc src/view/render.cc src/view/server.cc)
+add_library(imhap_view src/view/norms.cc src/view/playback.cc src/view/render.cc src/view/server.cc)
 add_library(imhap::view ALIAS imhap_view)
 target_link_libraries(imhap_view PUBLIC imhap_io PRIVATE PkgConfig::CAIRO PkgConfig::IMHAP_HTTPLIB Threads::Threads nlohmann_json::nlohmann_json
   fmt::fmt $<BUILD_INTERFACE:imhap_warnings>)

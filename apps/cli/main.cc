@@ -394,6 +394,17 @@ Json ReportJson(const std::string& file, const QualityReport& r, const QualityTh
                            {"distance_mm", c.distance_mm}, {"target", c.description}, {"limit", t.com_target_mm}});
   }
   j["com_targets"] = targets;
+  // dynamic balance: the zero-moment point against the support, per motion (docs/quality-check.md)
+  Json zmp = Json::array();
+  for (const ZmpMotionResult& z : r.zmp) {
+    zmp.push_back(Json{{"motion", z.motion}, {"first_frame", z.first_frame}, {"last_frame", z.last_frame},
+                       {"dynamic", z.dynamic}, {"max", z.max_outside_mm}, {"frame", z.frame},
+                       {"checked_frames", z.checked_frames}, {"frames_over_limit", z.over_limit_frames},
+                       {"unsupported_frames", z.unsupported_frames}, {"undefined_frames", z.undefined_frames}});
+  }
+  j["zmp_outside_support_mm"] = Json{{"max", r.max_zmp_outside_mm}, {"frame", r.zmp_outside_frame},
+                                     {"dynamic_frames", r.dynamic_frames}, {"limit", t.zmp_outside_mm},
+                                     {"motions", zmp}};
   j["failures"] = r.failures;
   return j;
 }
@@ -614,6 +625,7 @@ struct RenderArgs {
   RenderOptions options;
   std::string frames;  // "0,30,60"
   bool no_labels = false;
+  std::string norms;   // a norms file (docs/render.md), curves view
 };
 
 // what to draw: a JSON clip, or a sequence file (generated) or a scene file (planned) by their
@@ -684,6 +696,14 @@ int RunRender(RenderArgs args) {
     auto format = RenderFormatOf(output);
     if (!format) return Fail(format.error().message);
     formats.push_back(*format);
+  }
+  std::optional<Norms> norms;
+  if (!args.norms.empty()) {
+    if (args.options.view != RenderView::kCurves) return Fail("--norms needs --view curves (the view is " + args.view + ")");
+    auto loaded = LoadNormsFile(args.norms);
+    if (!loaded) return Fail(loaded.error().message);
+    norms = std::move(*loaded);
+    args.options.norms = &*norms;
   }
   auto input = LoadRenderInput(args.input, args.scene);
   if (!input) return Fail(input.error().message);
@@ -832,6 +852,8 @@ int Run(int argc, char** argv) {
   check->add_option("--max-skate-mm", thresholds.skate_mm, "foot skate limit")->capture_default_str();
   check->add_option("--max-penetration-mm", thresholds.penetration_mm, "floor penetration limit")->capture_default_str();
   check->add_option("--max-com-outside-mm", thresholds.com_outside_mm, "CoM outside support limit")->capture_default_str();
+  check->add_option("--max-zmp-outside-mm", thresholds.zmp_outside_mm, "ZMP outside support limit (motions marked dynamic)")
+      ->capture_default_str();
   check->add_option("--max-bone-drift-m", thresholds.bone_drift_m, "bone length drift limit")->capture_default_str();
   check->add_option("--rom-tolerance-deg", thresholds.rom_tolerance_deg, "allowed excess over the range-of-motion table")
       ->capture_default_str();
@@ -878,6 +900,8 @@ int Run(int argc, char** argv) {
   render->add_option("--scene", render_args.scene, "a scene file whose obstacles and chairs to draw");
   render->add_option("--background", render_args.options.background, "#rrggbb or none")->capture_default_str();
   render->add_flag("--no-labels", render_args.no_labels, "figures only: no titles, labels or legend");
+  render->add_option("--norms", render_args.norms,
+                     "curves view: a norms file (e.g. data/norms/winter_walk.json) drawn as bands over each gait cycle");
 
   std::string inspect_file;
   bool inspect_json = false;

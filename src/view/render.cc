@@ -1042,8 +1042,205 @@ void DrawLegend(cairo_t* cr, double x, double y, const std::vector<Series>& seri
   }
 }
 
+// --- curves against normative bands ----------------------------------------------------------
+constexpr Rgb kBand = Hex(0xd5dbe3), kBandMean = Hex(0x4a5568);
+
+// `text` broken at spaces into lines no wider than `width` pixels at `size`
+std::vector<std::string> Wrap(cairo_t* cr, const std::string& text, double size, double width) {
+  std::vector<std::string> lines;
+  std::string line;
+  std::size_t at = 0;
+  while (at < text.size()) {
+    std::size_t end = text.find(' ', at);
+    if (end == std::string::npos) end = text.size();
+    const std::string word = text.substr(at, end - at);
+    at = end + 1;
+    if (word.empty()) continue;
+    const std::string longer = line.empty() ? word : line + " " + word;
+    if (!line.empty() && TextWidth(cr, longer, size) > width) {
+      lines.push_back(line);
+      line = word;
+    } else {
+      line = longer;
+    }
+  }
+  if (!line.empty()) lines.push_back(line);
+  return lines;
+}
+
+void Polyline(cairo_t* cr, const Panel& p, const std::vector<double>& xs, const std::vector<double>& ys) {
+  for (std::size_t i = 0; i < xs.size() && i < ys.size(); ++i) {
+    if (i == 0) {
+      cairo_move_to(cr, p.X(xs[i]), p.Y(ys[i]));
+    } else {
+      cairo_line_to(cr, p.X(xs[i]), p.Y(ys[i]));
+    }
+  }
+}
+
+void DrawNormCurves(cairo_t* cr, const Clip& clip, const RenderOptions& o) {
+  const Norms& norms = *o.norms;
+  const double W = o.width, H = o.height;
+  const std::vector<double>& pct = norms.percent;
+  const std::size_t k = norms.curves.size();
+  const double legend_w = o.labels ? 270.0 : 10.0;
+  const double left = o.labels ? 70.0 : 10.0, top = o.labels ? 40.0 : 10.0, bottom = o.labels ? 44.0 : 10.0;
+  const double gap = o.labels ? 26.0 : 8.0;
+  const double panel_h = std::max(20.0, (H - top - bottom - gap * double(k - 1)) / double(k));
+  const double x1 = std::max(left + 10.0, W - legend_w);
+  int steady_first = 0, steady_last = 0;
+  std::size_t cycle_count = 0;
+  for (std::size_t c = 0; c < k; ++c) {
+    const NormCurve& curve = norms.curves[c];
+    const int side = curve.side;
+    const Rgb colour = side == 0 ? kLeft : kRight;
+    const std::vector<GaitCycle> stretches = NormStretches(clip, norms.cycle, side);
+    const std::size_t steady = stretches.size() / 2;
+    std::vector<std::vector<double>> values;
+    for (const GaitCycle& g : stretches) values.push_back(CycleCurve(clip, g, curve.quantity, side, pct));
+    steady_first = stretches[steady].first_frame;
+    steady_last = stretches[steady].last_frame;
+    cycle_count = stretches.size();
+    // the value range: band and curves
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (std::size_t i = 0; i < pct.size(); ++i) {
+      lo = std::min(lo, curve.mean[i] - curve.sd[i]);
+      hi = std::max(hi, curve.mean[i] + curve.sd[i]);
+    }
+    for (const auto& v : values) {
+      for (double x : v) {
+        lo = std::min(lo, x);
+        hi = std::max(hi, x);
+      }
+    }
+    if (hi - lo < 1e-6) {
+      lo -= 0.5;
+      hi += 0.5;
+    }
+    const double pad = 0.06 * (hi - lo);
+    const double y0 = top + double(c) * (panel_h + gap);
+    Panel p{left, y0, x1, y0 + panel_h, pct.front(), pct.back(), lo - pad, hi + pad};
+    DrawPanel(cr, p, {}, {}, "deg", o.labels);
+    cairo_save(cr);
+    cairo_rectangle(cr, p.x0, p.y0, p.x1 - p.x0, p.y1 - p.y0);
+    cairo_clip(cr);
+    // the band
+    SetColour(cr, kBand);
+    for (std::size_t i = 0; i < pct.size(); ++i) {
+      const double x = p.X(pct[i]), y = p.Y(curve.mean[i] + curve.sd[i]);
+      if (i == 0) {
+        cairo_move_to(cr, x, y);
+      } else {
+        cairo_line_to(cr, x, y);
+      }
+    }
+    for (std::size_t i = pct.size(); i-- > 0;) cairo_line_to(cr, p.X(pct[i]), p.Y(curve.mean[i] - curve.sd[i]));
+    cairo_close_path(cr);
+    cairo_fill(cr);
+    // its mean
+    cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+    SetColour(cr, kBandMean);
+    cairo_set_line_width(cr, 1.4);
+    Dashed(cr, 7, 4);
+    Polyline(cr, p, pct, curve.mean);
+    cairo_stroke(cr);
+    Solid(cr);
+    // toe off: the norm's (grey) and the steady cycle's (the side's colour)
+    auto toe_off = [&](double percent, const Rgb& c2) {
+      SetColour(cr, c2);
+      cairo_set_line_width(cr, 1.0);
+      Dashed(cr, 2, 3);
+      Line(cr, Vec2(p.X(percent), p.y0), Vec2(p.X(percent), p.y1));
+      Solid(cr);
+      if (o.labels) Text(cr, p.X(percent) + 3.0, p.y1 - 5.0, "TO", 9.0, 0.0, c2);
+    };
+    if (norms.toe_off_percent >= 0.0) toe_off(norms.toe_off_percent, kBandMean);
+    const GaitCycle& sc = stretches[steady];
+    if (sc.toe_off_frame >= 0 && sc.last_frame > sc.first_frame) {
+      const double ta = clip.frames[std::size_t(sc.first_frame)].time, tb = clip.frames[std::size_t(sc.last_frame)].time;
+      if (tb > ta) toe_off(100.0 * (clip.frames[std::size_t(sc.toe_off_frame)].time - ta) / (tb - ta), colour);
+    }
+    // the clip's cycles, the steady one last and bold
+    for (std::size_t s = 0; s < values.size(); ++s) {
+      if (s == steady) continue;
+      SetColour(cr, colour, 0.35);
+      cairo_set_line_width(cr, 1.0);
+      Polyline(cr, p, pct, values[s]);
+      cairo_stroke(cr);
+    }
+    SetColour(cr, colour);
+    cairo_set_line_width(cr, 2.4);
+    Polyline(cr, p, pct, values[steady]);
+    cairo_stroke(cr);
+    cairo_restore(cr);
+    if (o.labels) {
+      const std::string name = curve.label + (curve.quantity == GaitQuantity::kTrunkLean ? "" : side == 0 ? " (left)" : " (right)");
+      Text(cr, p.x0 + 8.0, p.y0 + 16.0, name, 12.0, 0.0, kText);
+      const std::string rms = "RMS " + Num(RmsDifference(values[steady], curve.mean), 1) + " deg from the mean";
+      Text(cr, p.x1 - 8.0, p.y0 + 16.0, rms, 11.0, 1.0, colour);
+    }
+  }
+  if (!o.labels) return;
+  Text(cr, 12.0, 18.0, Title(clip, "curves") + " against " + (norms.name.empty() ? std::string("norms") : norms.name), 13.0,
+       0.0, kText);
+  const std::string axis = norms.cycle == NormCycle::kMotion ? "% of each motion" : "% of the gait cycle (heel strike to heel strike)";
+  Text(cr, 0.5 * (left + x1), H - 10.0, axis, 11.0, 0.5, kText);
+  // the legend: what is drawn, then the source
+  double lx = x1 + 14.0, ly = top + 12.0;
+  const double text_x = lx + 32.0;
+  SetColour(cr, kBand);
+  cairo_rectangle(cr, lx, ly - 10.0, 26.0, 12.0);
+  cairo_fill(cr);
+  Text(cr, text_x, ly, "norm: mean ± band", 11.0, 0.0, kText);
+  ly += 16.0;
+  SetColour(cr, kBandMean);
+  cairo_set_line_width(cr, 1.4);
+  Dashed(cr, 7, 4);
+  Line(cr, Vec2(lx, ly - 4.0), Vec2(lx + 26.0, ly - 4.0));
+  Solid(cr);
+  Text(cr, text_x, ly, "norm: mean", 11.0, 0.0, kText);
+  ly += 16.0;
+  const Rgb colour = norms.curves.front().side == 0 ? kLeft : kRight;
+  SetColour(cr, colour);
+  cairo_set_line_width(cr, 2.4);
+  Line(cr, Vec2(lx, ly - 4.0), Vec2(lx + 26.0, ly - 4.0));
+  std::string steady_name = "middle cycle";
+  if (norms.cycle == NormCycle::kMotion) {
+    steady_name = "middle motion";
+  } else if (GaitCycles(clip, norms.curves.front().side).empty()) {
+    steady_name = "whole clip as one cycle";
+  }
+  Text(cr, text_x, ly, steady_name + ", frames " + std::to_string(steady_first) + "-" + std::to_string(steady_last), 11.0,
+       0.0, kText);
+  ly += 16.0;
+  if (cycle_count > 1) {
+    SetColour(cr, colour, 0.35);
+    cairo_set_line_width(cr, 1.0);
+    Line(cr, Vec2(lx, ly - 4.0), Vec2(lx + 26.0, ly - 4.0));
+    Text(cr, text_x, ly, "the other " + std::to_string(cycle_count - 1) + (cycle_count > 2 ? " cycles" : " cycle"), 11.0,
+         0.0, kText);
+    ly += 16.0;
+  }
+  ly += 8.0;
+  for (const std::string& line : Wrap(cr, "Norm: " + norms.citation, 10.0, W - lx - 8.0)) {
+    Text(cr, lx, ly, line, 10.0, 0.0, kText);
+    ly += 13.0;
+  }
+  if (!norms.band.empty()) {
+    ly += 4.0;
+    for (const std::string& line : Wrap(cr, "Band: " + norms.band, 10.0, W - lx - 8.0)) {
+      Text(cr, lx, ly, line, 10.0, 0.0, kMuted);
+      ly += 13.0;
+    }
+  }
+}
+
 void DrawCurves(cairo_t* cr, const Clip& clip, const RenderOptions& o, const Rgb& bg) {
   (void)bg;
+  if (o.norms) {
+    DrawNormCurves(cr, clip, o);
+    return;
+  }
   const double W = o.width, H = o.height;
   const std::size_t n = clip.frames.size();
   std::vector<double> times(n);
@@ -1255,6 +1452,13 @@ Status CheckRenderOptions(const Clip& clip, const RenderOptions& o) {
   if (o.cursor_frame && (*o.cursor_frame < 0 || *o.cursor_frame >= n)) {
     return MakeError(ErrorCode::kOutOfRange,
                      "cursor_frame " + std::to_string(*o.cursor_frame) + " is out of range " + frame_range);
+  }
+  if (o.norms && o.view != RenderView::kCurves) {
+    return MakeError(ErrorCode::kInvalidArgument, "norms: only the curves view draws normative bands (the view is " +
+                                                      std::string(RenderViewName(o.view)) + ")");
+  }
+  if (o.norms && (o.norms->curves.empty() || o.norms->percent.size() < 2)) {
+    return MakeError(ErrorCode::kInvalidArgument, "norms: no curves to draw");
   }
   return Status::Ok();
 }

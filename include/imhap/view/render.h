@@ -10,7 +10,10 @@
 //   RenderOptions::scene is given), a grid in metres.
 // - curves: hip, knee and ankle flexion of both legs and the trunk's forward lean (degrees) over
 //   time, and the CoM's height and forward travel (metres) below; keyframe markers, an optional
-//   current-frame cursor, axes with units, a legend.
+//   current-frame cursor, axes with units, a legend. With RenderOptions::norms it draws instead
+//   one panel per normative curve over 0-100 % of each gait cycle (or motion): the norm's band
+//   (mean ± SD) and mean, the clip's curve over every cycle (the middle one bold, with its RMS
+//   difference from the mean), toe-off markers and the norm's citation in the legend.
 //
 // Everything is in SI units inside (metres, seconds); angles are degrees in the pictures. The
 // same clip and options give byte-identical output.
@@ -24,6 +27,7 @@
 #include "imhap/core/clip.h"
 #include "imhap/core/expected.h"
 #include "imhap/scene/scene.h"
+#include "imhap/view/norms.h"
 
 namespace imhap {
 
@@ -54,6 +58,9 @@ struct RenderOptions {
   // the scene the clip was planned in: its obstacles and chairs in the top and side views
   const Scene* scene = nullptr;
   bool labels = true;              // keyframe labels, titles, legend (false: figures only)
+  // normative curves for the curves view (norms.h, LoadNormsFile): drawn as bands under the
+  // clip's curves over each gait cycle; curves view only
+  const Norms* norms = nullptr;
 };
 
 // "side", "strip", "top", "curves"
