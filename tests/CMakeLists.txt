@@ -81,6 +81,7 @@ endif()
 
 # the views: playback, pictures, the web app (tests/view.cmake, tests/web.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/view.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/zmp.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/web.cmake)
 
 # characters from files: mapping, measuring, retargeting
