@@ -1460,6 +1460,17 @@ Status CheckRenderOptions(const Clip& clip, const RenderOptions& o) {
   if (o.norms && (o.norms->curves.empty() || o.norms->percent.size() < 2)) {
     return MakeError(ErrorCode::kInvalidArgument, "norms: no curves to draw");
   }
+  if (o.norms) {
+    for (std::size_t c = 0; c < o.norms->curves.size(); ++c) {
+      const NormCurve& curve = o.norms->curves[c];
+      if (curve.mean.size() != o.norms->percent.size() || curve.sd.size() != o.norms->percent.size()) {
+        return MakeError(ErrorCode::kInvalidArgument, "norms: curves[" + std::to_string(c) + "] has " +
+                                                          std::to_string(curve.mean.size()) + " means and " +
+                                                          std::to_string(curve.sd.size()) + " SDs for " +
+                                                          std::to_string(o.norms->percent.size()) + " percent points");
+      }
+    }
+  }
   return Status::Ok();
 }
 

@@ -267,6 +267,14 @@ TEST(Norms, CurvesViewDrawsTheBands) {
   ASSERT_TRUE(svg);
   EXPECT_EQ(*svg, *RenderClip(*walk, o));
   EXPECT_NE(svg->find("rgb(83.529412%,85.882353%,89.019608%)"), std::string::npos);  // the band fill
+  // norms built in code are checked too
+  Norms short_norms = norms;
+  short_norms.curves[1].sd.pop_back();
+  RenderOptions bad = o;
+  bad.norms = &short_norms;
+  auto refused = RenderClip(*walk, bad);
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().message, "norms: curves[1] has 101 means and 100 SDs for 101 percent points");
   // norms are for the curves view only
   o.view = RenderView::kSide;
   auto side = RenderClip(*walk, o);
