@@ -46,6 +46,7 @@ include(GNUInstallDirs)
 add_library(imhap_core
   src/core/body.cc src/core/clip.cc src/core/curves.cc src/core/format.cc src/core/kinematics.cc
   src/core/leg_ik.cc src/core/quality.cc src/core/recycling_allocator.cc src/core/rom.cc src/core/skeleton.cc
+  src/core/zmp.cc
   src/motion/motion.cc src/motion/params.cc src/motion/gait.cc src/motion/sagittal_rig.cc src/motion/sequence.cc src/motion/squat.cc
   src/motion/stand_up.cc src/motion/walk.cc src/motion/crouch_walk.cc src/motion/turn.cc
   src/scene/scene.cc src/scene/collision.cc src/scene/random_scene.cc src/plan/footprint.cc src/plan/planner.cc)
@@ -72,7 +73,7 @@ find_path(HTTPLIB_INCLUDE_DIR httplib.h REQUIRED)
 pkg_check_modules(IMHAP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_package(Threads REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of the page's inline script (its CSP)
-add_library(imhap_view src/view/playback.cc src/view/render.cc src/view/server.cc)
+add_library(imhap_view src/view/norms.cc src/view/playback.cc src/view/render.cc src/view/server.cc)
 add_library(imhap::view ALIAS imhap_view)
 target_link_libraries(imhap_view PUBLIC imhap_io PRIVATE PkgConfig::CAIRO PkgConfig::IMHAP_HTTPLIB Threads::Threads nlohmann_json::nlohmann_json
   OpenSSL::Crypto ZLIB::ZLIB fmt::fmt $<BUILD_INTERFACE:imhap_warnings>)
