@@ -134,6 +134,7 @@ struct WriteArgs {
   std::string bvh_units = "cm";
   std::string root_motion = "hips";
   std::string hanim_version = "2.0";
+  bool with_scene = false;  // the chairs and boxes as static meshes in glTF, FBX and Collada outputs
 };
 
 void AddWriteOptions(CLI::App* app, WriteArgs* args, bool required) {
@@ -148,6 +149,8 @@ void AddWriteOptions(CLI::App* app, WriteArgs* args, bool required) {
                   "where the travel goes: hips, ground (a root bone under the hips) or in-place")
       ->capture_default_str();
   app->add_option("--hanim-version", args->hanim_version, "X3D H-Anim joint names: 2.0 or 1.1")->capture_default_str();
+  app->add_flag("--with-scene", args->with_scene,
+                "put the chairs (and a plan's obstacles) as static meshes in .glb .gltf .fbx .dae outputs");
 }
 
 // options of commands that move their motion onto a character from a file
@@ -353,6 +356,7 @@ int RunGenerate(const GenerateArgs& args) {
                        : GenerateMotion(args.motion, *skeleton, split->second, options);
   const double micros = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
   if (!clip) return Fail(clip.error().message);
+  if (args.write.with_scene) write_options->scene_meshes = SceneMeshes(*clip);
   Status written = character ? WriteCharacterClips(*clip, *character, args.write.outputs, *write_options)
                              : WriteClips(*clip, args.write.outputs, *write_options);
   if (!written) return Fail(written.error().message);
@@ -517,6 +521,7 @@ int RunPlan(const PlanArgs& args) {
   auto plan = PlanScene(scene, *skeleton);
   const double micros = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
   if (!plan) return Fail(plan.error().message);
+  if (args.write.with_scene) write_options->scene_meshes = SceneMeshes(plan->clip, &scene);
   // nothing is written unless the whole plan worked, and a write that fails takes back the ones
   // before it (each file is written to a temporary and renamed)
   std::vector<std::pair<std::string, std::string>> files;

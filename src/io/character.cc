@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <sstream>
 
 #include <pugixml.hpp>
 
@@ -214,7 +215,256 @@ struct ReadRig {
   std::string unit_reason;
   std::vector<std::vector<std::string>> bvh_channels;
   std::vector<int> gltf_nodes;
+  std::vector<ExportMesh> meshes;  // FBX, Collada: the skinned meshes, in the file's units, at rest
+  std::vector<std::string> notes;  // what was left out of the file
 };
+
+// --- a character's skeleton and skinned meshes (FBX, Collada) --------------------------------
+
+using Affine = Eigen::Affine3d;
+
+// the rotation (polar decomposition: scale and shear taken off) and the translation of a matrix
+Affine RigidPart(const Affine& m) {
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(m.linear(), Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d r = svd.matrixU() * svd.matrixV().transpose();
+  if (r.determinant() < 0) r = -r;
+  Affine out = Affine::Identity();
+  out.linear() = r;
+  out.translation() = m.translation();
+  return out;
+}
+
+Affine RigidOf(const Vec3& position, const Quat& orientation) {
+  Affine out = Affine::Identity();
+  out.linear() = orientation.normalized().toRotationMatrix();
+  out.translation() = position;
+  return out;
+}
+
+// The joints that are the character's skeleton: the bones (FBX LimbNodes, Collada JOINT nodes)
+// and what hangs under a bone, but not meshes, cameras or lights (`drop`); the nodes above the
+// top bone (Blender's "Armature" object) are folded into it. A file that marks no bone: every
+// node but the dropped ones.
+std::vector<bool> SkeletonJoints(const Rig& rig, const std::vector<bool>& bone, const std::vector<bool>& drop) {
+  const int n = rig.size();
+  const bool any = std::find(bone.begin(), bone.end(), true) != bone.end();
+  std::vector<bool> under_bone(std::size_t(n), false), keep(std::size_t(n), false);
+  for (int i = 0; i < n; ++i) {
+    const int parent = rig.joints[i].parent;
+    under_bone[i] = bone[i] || (parent >= 0 && under_bone[parent]);
+    keep[i] = !drop[i] && (!any || under_bone[i]);
+  }
+  return keep;
+}
+
+// The rig of the kept joints, each under its nearest kept ancestor, with the rest transforms
+// that keep every kept joint's world transform; index_of[old] = new index, or the nearest kept
+// ancestor's, or -1.
+Rig KeepJoints(const Rig& rig, const std::vector<bool>& keep, std::vector<int>* index_of) {
+  const RigWorld world = RigWorldTransforms(rig, RestFrame(rig));
+  Rig out;
+  out.name = rig.name;
+  index_of->assign(rig.joints.size(), -1);
+  std::vector<int> kept_ancestor(rig.joints.size(), -1);  // nearest kept ancestor-or-self (old index)
+  for (int i = 0; i < rig.size(); ++i) {
+    const int parent = rig.joints[i].parent;
+    const int above = parent >= 0 ? kept_ancestor[parent] : -1;
+    if (!keep[i]) {
+      kept_ancestor[i] = above;
+      (*index_of)[i] = above >= 0 ? (*index_of)[above] : -1;
+      continue;
+    }
+    RigJoint joint = rig.joints[i];
+    if (above < 0) {
+      joint.parent = -1;
+      joint.rest_translation = world.positions[i];
+      joint.rest_rotation = world.orientations[i];
+    } else {
+      const Quat inverse = world.orientations[above].conjugate();
+      joint.parent = (*index_of)[above];
+      joint.rest_translation = inverse * (world.positions[i] - world.positions[above]);
+      joint.rest_rotation = (inverse * world.orientations[i]).normalized();
+    }
+    kept_ancestor[i] = i;
+    (*index_of)[i] = out.size();
+    out.joints.push_back(std::move(joint));
+  }
+  return out;
+}
+
+// One cluster of a skin: its joint, and the matrix that takes a bind-pose vertex to where the
+// joint's rest pose puts it (rest * bind^-1, both rigid).
+struct SkinInfluence {
+  int joint = -1;
+  Affine bind_to_rest = Affine::Identity();
+};
+
+// A skinned mesh from bind-pose vertices and per-vertex (influence, weight) lists: at the rig's
+// rest pose, weights normalised and merged per joint. Vertices without a weight follow `fallback`.
+ExportMesh SkinnedMesh(const std::string& name, const std::vector<Vec3>& bind, std::vector<std::array<int, 3>> triangles,
+                       const std::vector<std::vector<std::pair<int, double>>>& weights,
+                       const std::vector<SkinInfluence>& influences, int fallback) {
+  ExportMesh mesh;
+  mesh.name = name;
+  mesh.triangles = std::move(triangles);
+  mesh.positions.resize(bind.size());
+  mesh.weights.resize(bind.size());
+  for (std::size_t v = 0; v < bind.size(); ++v) {
+    double sum = 0.0;
+    Vec3 rest = Vec3::Zero();
+    std::vector<VertexWeight>& out = mesh.weights[v];
+    for (const auto& [influence, weight] : weights[v]) {
+      if (influence < 0 || influence >= int(influences.size()) || !(weight > 0.0) || !std::isfinite(weight)) continue;
+      const SkinInfluence& inf = influences[std::size_t(influence)];
+      if (inf.joint < 0) continue;
+      sum += weight;
+      rest += weight * (inf.bind_to_rest * bind[v]);
+      auto it = std::find_if(out.begin(), out.end(), [&](const VertexWeight& w) { return w.joint == inf.joint; });
+      if (it == out.end()) {
+        out.push_back({inf.joint, weight});
+      } else {
+        it->weight += weight;
+      }
+    }
+    if (!(sum > 0.0)) {
+      mesh.positions[v] = bind[v];
+      out = {VertexWeight{std::max(fallback, 0), 1.0}};
+      continue;
+    }
+    mesh.positions[v] = rest / sum;
+    for (VertexWeight& w : out) w.weight /= sum;
+  }
+  return mesh;
+}
+
+// the meshes' weights moved to the kept joints (KeepJoints' index_of), merged per joint
+void RemapMeshJoints(std::vector<ExportMesh>* meshes, const std::vector<int>& index_of) {
+  for (ExportMesh& mesh : *meshes) {
+    for (auto& list : mesh.weights) {
+      std::vector<VertexWeight> merged;
+      for (const VertexWeight& w : list) {
+        const int joint = w.joint >= 0 && w.joint < int(index_of.size()) ? std::max(index_of[std::size_t(w.joint)], 0) : 0;
+        auto it = std::find_if(merged.begin(), merged.end(), [&](const VertexWeight& m) { return m.joint == joint; });
+        if (it == merged.end()) {
+          merged.push_back({joint, w.weight});
+        } else {
+          it->weight += w.weight;
+        }
+      }
+      list = std::move(merged);
+    }
+  }
+}
+
+// polygons (FBX PolygonVertexIndex: each polygon's last index as -(index + 1)) as triangle fans
+std::vector<std::array<int, 3>> FanTriangles(const std::vector<double>& polygon_vertex_index, int vertices) {
+  std::vector<std::array<int, 3>> triangles;
+  std::vector<int> polygon;
+  for (double value : polygon_vertex_index) {
+    const long long raw = std::llround(value);
+    const bool last = raw < 0;
+    const long long index = last ? -raw - 1 : raw;
+    if (index >= 0 && index < vertices) polygon.push_back(int(index));
+    if (!last) continue;
+    for (std::size_t k = 2; k < polygon.size(); ++k) triangles.push_back({polygon[0], polygon[k - 1], polygon[k]});
+    polygon.clear();
+  }
+  return triangles;
+}
+
+constexpr std::size_t kMaxMeshVertices = 1000000;
+
+// FBX: the skinned meshes (a Geometry with a Skin deformer, its Clusters' Indexes, Weights,
+// Transform and TransformLink), in the file's units and axes (before yup_from_file)
+void ReadFbxMeshes(const FbxDocument& doc, const FbxCharacter& fbx, const std::string& path, ReadRig* out) {
+  const FbxRecord* objects = doc.Top("Objects");
+  const FbxRecord* connections = doc.Top("Connections");
+  if (!objects || !connections) return;
+  std::map<std::int64_t, const FbxRecord*> geometries, skins, clusters;
+  for (const FbxRecord& r : objects->children) {
+    if (r.properties.size() < 3 || r.properties[0].type != 'L') continue;
+    const std::int64_t id = r.properties[0].integer;
+    const std::string_view type = r.properties[2].text;
+    if (r.name == "Geometry" && type == "Mesh") geometries[id] = &r;
+    if (r.name == "Deformer" && type == "Skin") skins[id] = &r;
+    if (r.name == "Deformer" && type == "Cluster") clusters[id] = &r;
+  }
+  if (geometries.empty() || skins.empty()) return;
+  std::map<std::int64_t, int> joint_of_model;
+  for (std::size_t i = 0; i < fbx.model_ids.size(); ++i) joint_of_model[fbx.model_ids[i]] = int(i);
+  std::map<std::int64_t, std::int64_t> skin_geometry, geometry_model, cluster_skin, cluster_bone;
+  for (const FbxRecord& c : connections->children) {
+    if (c.name != "C" || c.properties.size() < 3 || c.properties[0].text != "OO") continue;
+    const std::int64_t child = c.properties[1].integer, parent = c.properties[2].integer;
+    if (skins.count(child) && geometries.count(parent)) skin_geometry[child] = parent;
+    if (geometries.count(child) && joint_of_model.count(parent)) geometry_model[child] = parent;
+    if (clusters.count(child) && skins.count(parent)) cluster_skin[child] = parent;
+    if (joint_of_model.count(child) && clusters.count(parent)) cluster_bone[parent] = child;
+  }
+  const RigWorld world = RigWorldTransforms(fbx.rig, RestFrame(fbx.rig));
+  auto numbers = [&](const FbxRecord& r, std::string_view name) -> std::vector<double> {
+    const FbxRecord* child = r.Child(name);
+    if (!child || child->properties.empty() || !child->properties[0].is_array()) return {};
+    auto values = FbxArrayNumbers(child->properties[0], path);
+    return values ? *values : std::vector<double>{};
+  };
+  auto matrix = [&](const FbxRecord& r, std::string_view name, Affine* m) {
+    const std::vector<double> v = numbers(r, name);
+    if (v.size() != 16) return false;
+    Eigen::Matrix4d full;
+    for (int k = 0; k < 16; ++k) full(k % 4, k / 4) = v[std::size_t(k)];  // column-major
+    if (!full.allFinite()) return false;
+    *m = Affine(full);
+    return true;
+  };
+  for (const auto& [skin_id, geometry_id] : skin_geometry) {
+    const FbxRecord& geometry = *geometries[geometry_id];
+    const auto model = geometry_model.find(geometry_id);
+    const std::string name = model != geometry_model.end() ? fbx.rig.joints[joint_of_model[model->second]].name : "mesh";
+    const std::vector<double> coordinates = numbers(geometry, "Vertices");
+    const std::size_t count = coordinates.size() / 3;
+    if (count == 0) continue;
+    if (count > kMaxMeshVertices) {
+      out->notes.push_back("mesh '" + name + "' has " + std::to_string(count) + " vertices, more than " +
+                           std::to_string(kMaxMeshVertices) + ": left out");
+      continue;
+    }
+    std::vector<Vec3> local(count);
+    for (std::size_t v = 0; v < count; ++v) local[v] = Vec3(coordinates[3 * v], coordinates[3 * v + 1], coordinates[3 * v + 2]);
+    std::vector<Vec3> bind = local;
+    bool bind_known = false;
+    std::vector<SkinInfluence> influences;
+    std::vector<std::vector<std::pair<int, double>>> weights(count);
+    for (const auto& [cluster_id, owner] : cluster_skin) {
+      if (owner != skin_id || !cluster_bone.count(cluster_id)) continue;
+      const FbxRecord& cluster = *clusters[cluster_id];
+      Affine transform, link;
+      if (!matrix(cluster, "Transform", &transform) || !matrix(cluster, "TransformLink", &link)) continue;
+      const std::vector<double> indexes = numbers(cluster, "Indexes"), values = numbers(cluster, "Weights");
+      const int joint = joint_of_model[cluster_bone[cluster_id]];
+      // the vertex at bind: TransformLink * Transform * v; at rest: the joint's rest * TransformLink^-1 of that
+      const Affine to_bind = link * transform;
+      SkinInfluence influence{joint, RigidOf(world.positions[joint], world.orientations[joint]) * RigidPart(link).inverse()};
+      const int index = int(influences.size());
+      influences.push_back(influence);
+      for (std::size_t k = 0; k < indexes.size() && k < values.size(); ++k) {
+        const long long v = std::llround(indexes[k]);
+        if (v < 0 || v >= (long long)count) continue;
+        weights[std::size_t(v)].push_back({index, values[k]});
+        if (!bind_known) bind[std::size_t(v)] = to_bind * local[std::size_t(v)];
+      }
+      if (!bind_known) {
+        // every vertex in bind space (the skin's clusters agree on where the mesh was bound)
+        for (std::size_t v = 0; v < count; ++v) bind[v] = to_bind * local[v];
+        bind_known = true;
+      }
+    }
+    if (influences.empty()) continue;
+    auto triangles = FanTriangles(numbers(geometry, "PolygonVertexIndex"), int(count));
+    if (triangles.empty()) continue;
+    out->meshes.push_back(SkinnedMesh(name, bind, std::move(triangles), weights, influences, -1));
+  }
+}
 
 bool HasExtension(const std::string& path, std::string_view ext) {
   std::string e = std::filesystem::path(path).extension().string();
@@ -246,6 +496,24 @@ Expected<ReadRig> ReadFbxRig(std::string_view bytes, const std::string& path) {
   if (!fbx) return fbx.error();
   ReadRig out;
   out.format = CharacterFormat::kFbx;
+  if (auto doc = ParseFbx(bytes, path)) ReadFbxMeshes(*doc, *fbx, path, &out);
+  // the skeleton: the LimbNodes and what hangs under them, not the meshes; an armature Null
+  // above them is folded into the top bone
+  {
+    const std::size_t n = fbx->rig.joints.size();
+    std::vector<bool> bone(n), drop(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::string& type = fbx->model_types[i];
+      bone[i] = type == "LimbNode" || type == "Limb" || type == "Root";
+      drop[i] = type == "Mesh" || type == "Camera" || type == "Light";
+    }
+    std::vector<int> index_of;
+    fbx->rig = KeepJoints(fbx->rig, SkeletonJoints(fbx->rig, bone, drop), &index_of);
+    if (fbx->rig.joints.empty()) return MakeError(ErrorCode::kParse, path + ": the file has no skeleton (only meshes)");
+    RemapMeshJoints(&out.meshes, index_of);
+    for (ExportMesh& mesh : out.meshes)
+      for (Vec3& p : mesh.positions) p = fbx->yup_from_file * p;
+  }
   out.rig = std::move(fbx->rig);
   out.rig.name = std::filesystem::path(path).stem().string();
   // Y up: the file's axes turned onto imhap's at the roots
@@ -276,6 +544,226 @@ bool ParseNumbers(const char* text, int count, double* out) {
     p = end;
   }
   return n == count;
+}
+
+// numbers of an element's text, at most `limit` of them (non-numbers end the list)
+std::vector<double> AllNumbers(const char* text, std::size_t limit) {
+  std::vector<double> out;
+  const char* p = text;
+  while (*p && out.size() < limit) {
+    while (*p && std::isspace(static_cast<unsigned char>(*p))) ++p;
+    if (!*p) break;
+    char* end = nullptr;
+    const double v = std::strtod(p, &end);
+    if (end == p) break;
+    out.push_back(v);
+    p = end;
+  }
+  return out;
+}
+
+// Collada, once the nodes are read: the skinned meshes (every <instance_controller>'s skin: the
+// bind shape matrix, the joints and their inverse bind matrices, the vertex weights and the
+// geometry's triangles or polygons), the skeleton (the JOINT nodes and what hangs under them; an
+// "Armature" node above them folded in; mesh, camera and light nodes left out) and the file's
+// <up_axis> turned to Y up (Blender writes Z_UP).
+Status FinishColladaRig(const pugi::xml_node& collada, const std::vector<pugi::xml_node>& node_of, const std::string& path,
+                        ReadRig* out) {
+  const Rig& rig = out->rig;
+  const int n = rig.size();
+  const RigWorld world = RigWorldTransforms(rig, RestFrame(rig));
+  // elements by id, for the "#id" references
+  std::map<std::string, pugi::xml_node> by_id;
+  for (const char* library : {"library_controllers", "library_geometries"}) {
+    for (pugi::xml_node lib : collada.children(library)) {
+      for (pugi::xml_node item : lib.children()) {
+        if (const char* id = item.attribute("id").value(); *id) by_id.emplace(id, item);
+        // sources and vertices inside
+        for (pugi::xml_node inner : item.first_child().children()) {
+          if (const char* id = inner.attribute("id").value(); *id) by_id.emplace(id, inner);
+          for (pugi::xml_node array : inner.children())
+            if (const char* id = array.attribute("id").value(); *id) by_id.emplace(id, array);
+        }
+      }
+    }
+  }
+  auto ref = [&](const char* url) -> pugi::xml_node {
+    if (!url || url[0] != '#') return {};
+    auto it = by_id.find(url + 1);
+    return it == by_id.end() ? pugi::xml_node() : it->second;
+  };
+  auto source_values = [&](const pugi::xml_node& source, std::size_t limit) {
+    pugi::xml_node array = source.child("float_array");
+    return array ? AllNumbers(array.child_value(), limit) : std::vector<double>{};
+  };
+  auto matrix_of = [](const std::vector<double>& v, std::size_t at) {
+    Eigen::Matrix4d m;
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) m(r, c) = v[at + std::size_t(4 * r + c)];  // row-major
+    return Affine(m);
+  };
+  // joint names in a skin: node sids (Name_array) or ids (IDREF_array)
+  std::map<std::string, int> by_sid, by_node_id, by_name;
+  for (int i = 0; i < n; ++i) {
+    by_sid.emplace(node_of[i].attribute("sid").value(), i);
+    by_node_id.emplace(node_of[i].attribute("id").value(), i);
+    by_name.emplace(rig.joints[i].name, i);
+  }
+  std::vector<bool> bone(static_cast<std::size_t>(n)), drop(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const pugi::xml_node node = node_of[i];
+    bone[i] = std::string_view(node.attribute("type").value()) == "JOINT";
+    const bool instance = node.child("instance_geometry") || node.child("instance_controller") ||
+                          node.child("instance_camera") || node.child("instance_light");
+    drop[i] = instance && !bone[i];
+    for (pugi::xml_node instance_controller : node.children("instance_controller")) {
+      const pugi::xml_node controller = ref(instance_controller.attribute("url").value());
+      const pugi::xml_node skin = controller.child("skin");
+      const pugi::xml_node geometry = ref(skin.attribute("source").value());
+      const pugi::xml_node mesh = geometry.child("mesh");
+      if (!skin || !mesh) continue;
+      const std::string name = rig.joints[i].name;
+      // the positions
+      pugi::xml_node position_source;
+      for (pugi::xml_node input : mesh.child("vertices").children("input"))
+        if (std::string_view(input.attribute("semantic").value()) == "POSITION") position_source = ref(input.attribute("source").value());
+      const std::vector<double> coordinates = source_values(position_source, 3 * kMaxMeshVertices + 3);
+      const std::size_t count = coordinates.size() / 3;
+      if (count == 0) continue;
+      if (count > kMaxMeshVertices) {
+        out->notes.push_back("mesh '" + name + "' has more than " + std::to_string(kMaxMeshVertices) + " vertices: left out");
+        continue;
+      }
+      // the triangles: <triangles>, <polylist> (fans) and <polygons>
+      std::vector<std::array<int, 3>> triangles;
+      for (pugi::xml_node primitive : mesh.children()) {
+        const std::string_view kind = primitive.name();
+        if (kind != "triangles" && kind != "polylist" && kind != "polygons") continue;
+        int stride = 1, vertex_offset = -1;
+        for (pugi::xml_node input : primitive.children("input")) {
+          const int offset = input.attribute("offset").as_int(0);
+          stride = std::max(stride, offset + 1);
+          if (std::string_view(input.attribute("semantic").value()) == "VERTEX") vertex_offset = offset;
+        }
+        if (vertex_offset < 0) continue;
+        std::vector<int> sizes;
+        if (kind == "polylist") {
+          for (double v : AllNumbers(primitive.child("vcount").child_value(), 4 * kMaxMeshVertices)) sizes.push_back(int(v));
+        }
+        auto add_polygons = [&](const std::vector<double>& p, const std::vector<int>& polygon_sizes) {
+          std::size_t at = 0;
+          for (std::size_t k = 0;; ++k) {
+            const int size = polygon_sizes.empty() ? 3 : k < polygon_sizes.size() ? polygon_sizes[k] : 0;
+            if (size <= 0 || at + std::size_t(size) * std::size_t(stride) > p.size()) break;
+            std::vector<int> polygon;
+            for (int c = 0; c < size; ++c) {
+              const long long v = std::llround(p[at + std::size_t(c * stride + vertex_offset)]);
+              if (v >= 0 && v < (long long)count) polygon.push_back(int(v));
+            }
+            at += std::size_t(size) * std::size_t(stride);
+            for (std::size_t c = 2; c < polygon.size(); ++c) triangles.push_back({polygon[0], polygon[c - 1], polygon[c]});
+            if (triangles.size() > 4 * kMaxMeshVertices) break;
+          }
+        };
+        for (pugi::xml_node p : primitive.children("p")) {
+          const std::vector<double> indices = AllNumbers(p.child_value(), 16 * kMaxMeshVertices);
+          if (kind == "polygons") {
+            add_polygons(indices, {int(indices.size() / std::size_t(stride))});
+          } else {
+            add_polygons(indices, sizes);
+          }
+        }
+      }
+      if (triangles.empty()) continue;
+      // the skin
+      const std::vector<double> shape = AllNumbers(skin.child("bind_shape_matrix").child_value(), 16);
+      const Affine bind_shape = shape.size() == 16 ? matrix_of(shape, 0) : Affine::Identity();
+      pugi::xml_node names_source, inverse_source;
+      for (pugi::xml_node input : skin.child("joints").children("input")) {
+        const std::string_view semantic = input.attribute("semantic").value();
+        if (semantic == "JOINT") names_source = ref(input.attribute("source").value());
+        if (semantic == "INV_BIND_MATRIX") inverse_source = ref(input.attribute("source").value());
+      }
+      std::vector<std::string> joint_names;
+      {
+        pugi::xml_node names = names_source.child("Name_array");
+        const bool idrefs = !names;
+        if (idrefs) names = names_source.child("IDREF_array");
+        std::istringstream words(names.child_value());
+        for (std::string word; words >> word && joint_names.size() <= std::size_t(n) + 1024;) joint_names.push_back(word);
+      }
+      const std::vector<double> inverse_binds = source_values(inverse_source, 16 * joint_names.size());
+      std::vector<SkinInfluence> influences(joint_names.size());
+      for (std::size_t k = 0; k < joint_names.size(); ++k) {
+        int joint = -1;
+        for (const auto* table : {&by_sid, &by_node_id, &by_name}) {
+          auto it = table->find(joint_names[k]);
+          if (it != table->end()) {
+            joint = it->second;
+            break;
+          }
+        }
+        if (joint < 0) continue;
+        influences[k].joint = joint;
+        if (inverse_binds.size() >= 16 * (k + 1)) {
+          const Affine bind_joint = matrix_of(inverse_binds, 16 * k).inverse();
+          influences[k].bind_to_rest = RigidOf(world.positions[joint], world.orientations[joint]) * RigidPart(bind_joint).inverse();
+        }
+      }
+      const pugi::xml_node vertex_weights = skin.child("vertex_weights");
+      int weight_stride = 1, joint_offset = -1, weight_offset = -1;
+      pugi::xml_node weight_source;
+      for (pugi::xml_node input : vertex_weights.children("input")) {
+        const int offset = input.attribute("offset").as_int(0);
+        weight_stride = std::max(weight_stride, offset + 1);
+        const std::string_view semantic = input.attribute("semantic").value();
+        if (semantic == "JOINT") joint_offset = offset;
+        if (semantic == "WEIGHT") weight_offset = offset, weight_source = ref(input.attribute("source").value());
+      }
+      if (joint_offset < 0 || weight_offset < 0) continue;
+      const std::vector<double> weight_values = source_values(weight_source, 16 * kMaxMeshVertices);
+      const std::vector<double> vcount = AllNumbers(vertex_weights.child("vcount").child_value(), count);
+      const std::vector<double> v = AllNumbers(vertex_weights.child("v").child_value(), 64 * kMaxMeshVertices);
+      std::vector<std::vector<std::pair<int, double>>> weights(count);
+      std::size_t at = 0;
+      for (std::size_t vertex = 0; vertex < vcount.size(); ++vertex) {
+        const long long influences_here = std::llround(vcount[vertex]);
+        for (long long k = 0; k < influences_here; ++k, at += std::size_t(weight_stride)) {
+          if (at + std::size_t(weight_stride) > v.size()) break;
+          const long long joint = std::llround(v[at + std::size_t(joint_offset)]);
+          const long long w = std::llround(v[at + std::size_t(weight_offset)]);
+          if (joint < 0 || w < 0 || w >= (long long)weight_values.size()) continue;
+          weights[vertex].push_back({int(joint), weight_values[std::size_t(w)]});
+        }
+      }
+      std::vector<Vec3> bind(count);
+      for (std::size_t k = 0; k < count; ++k)
+        bind[k] = bind_shape * Vec3(coordinates[3 * k], coordinates[3 * k + 1], coordinates[3 * k + 2]);
+      int fallback = -1;
+      for (const SkinInfluence& influence : influences) fallback = fallback < 0 ? influence.joint : fallback;
+      out->meshes.push_back(SkinnedMesh(name, bind, std::move(triangles), weights, influences, fallback));
+    }
+  }
+  std::vector<int> index_of;
+  out->rig = KeepJoints(out->rig, SkeletonJoints(out->rig, bone, drop), &index_of);
+  if (out->rig.joints.empty()) return MakeError(ErrorCode::kParse, path + ": the visual scene has only meshes, no skeleton");
+  RemapMeshJoints(&out->meshes, index_of);
+  // the file's up axis turned to Y up: Z_UP (x, y, z) is Y up (x, z, -y); X_UP is (-y, x, z)
+  const std::string_view up = collada.child("asset").child_value("up_axis");
+  Quat yup = Quat::Identity();
+  if (up == "Z_UP") yup = Quat(Eigen::AngleAxisd(-kPi / 2, Vec3::UnitX()));
+  if (up == "X_UP") yup = Quat(Eigen::AngleAxisd(kPi / 2, Vec3::UnitZ()));
+  if (up == "Z_UP" || up == "X_UP") {
+    for (RigJoint& joint : out->rig.joints) {
+      if (joint.parent >= 0) continue;
+      joint.rest_translation = yup * joint.rest_translation;
+      joint.rest_rotation = (yup * joint.rest_rotation).normalized();
+    }
+    for (ExportMesh& mesh : out->meshes)
+      for (Vec3& p : mesh.positions) p = yup * p;
+    out->unit_reason += std::string(", ") + std::string(up) + " turned to Y up";
+  }
+  return Status::Ok();
 }
 
 Expected<ReadRig> ReadColladaRig(std::string_view bytes, const std::string& path) {
@@ -315,6 +803,7 @@ Expected<ReadRig> ReadColladaRig(std::string_view bytes, const std::string& path
     }
   if (!scene) return MakeError(ErrorCode::kParse, path + ": no <visual_scene> with the skeleton");
   std::vector<Eigen::Affine3d> world;
+  std::vector<pugi::xml_node> node_of;  // per rig joint
   struct Pending {
     pugi::xml_node node;
     int parent;
@@ -361,6 +850,7 @@ Expected<ReadRig> ReadColladaRig(std::string_view bytes, const std::string& path
     joint.parent = item.parent;
     const int index = out.rig.size();
     out.rig.joints.push_back(joint);
+    node_of.push_back(item.node);
     world.push_back(item.parent < 0 ? local : Eigen::Affine3d(world[item.parent] * local));
     std::vector<pugi::xml_node> children;
     for (pugi::xml_node c : item.node.children("node")) children.push_back(c);
@@ -394,6 +884,7 @@ Expected<ReadRig> ReadColladaRig(std::string_view bytes, const std::string& path
       joint.rest_rotation = (inv * orientations[i]).normalized();
     }
   }
+  if (Status finished = FinishColladaRig(collada, node_of, path, &out); !finished) return finished.error();
   return out;
 }
 
@@ -441,10 +932,11 @@ Status ResolveUnit(ReadRig* read, const CharacterReadOptions& options, const std
     return Status::Ok();
   }
   if (read->unit_known) return Status::Ok();
+  // the rest height along the file's longest extent (a Z-up file stands along z)
   const std::vector<Vec3> rest = RestPositions(read->rig);
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  for (const Vec3& p : rest) lo = std::min(lo, p.y()), hi = std::max(hi, p.y());
-  const double height = hi - lo;
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (const Vec3& p : rest) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const double height = rest.empty() ? 0.0 : (hi - lo).maxCoeff();
   struct Guess { double lo, hi, unit; const char* name; };
   for (const Guess& g : {Guess{0.4, 3.0, 1.0, "metres"}, Guess{40.0, 300.0, 0.01, "centimetres"},
                          Guess{400.0, 3000.0, 0.001, "millimetres"}}) {
@@ -756,6 +1248,10 @@ Expected<Character> LoadCharacterFromBytes(std::string_view bytes, const std::st
   for (RigJoint& joint : c.rig.joints) joint.rest_translation *= c.metres_per_unit;
   c.bvh_channels = std::move(read->bvh_channels);
   c.gltf_nodes = std::move(read->gltf_nodes);
+  c.meshes = std::move(read->meshes);
+  for (ExportMesh& mesh : c.meshes)
+    for (Vec3& p : mesh.positions) p *= c.metres_per_unit;
+  c.notes = std::move(read->notes);
   if (c.format == CharacterFormat::kGltf) c.source_bytes = std::string(bytes);
   c.mapping = MapJointsByName(c.rig);
   if (!options.mapping_file.empty()) {
@@ -833,6 +1329,7 @@ Expected<Export> RetargetClip(const Clip& clip, const Character& c, RootMotion r
 
   Export out;
   out.rig = rig;
+  out.meshes = c.meshes;
   out.fps = clip.fps;
   out.root_motion = root_motion;
   out.generator = "imhap 0.1.0";
@@ -934,14 +1431,23 @@ Expected<Export> RetargetClip(const Clip& clip, const Character& c, RootMotion r
   return out;
 }
 
-Expected<std::string> SerializeCharacterClip(const Character& c, const Export& ex, ClipFormat format,
+Expected<std::string> SerializeCharacterClip(const Character& c, const Export& retargeted, ClipFormat format,
                                              const ClipWriteOptions& options) {
   if (format == ClipFormat::kBvh && c.format == CharacterFormat::kBvh) {
-    return ExportToBvh(ex, BvhLayout{c.metres_per_unit, c.bvh_channels});
+    return ExportToBvh(retargeted, BvhLayout{c.metres_per_unit, c.bvh_channels});
+  }
+  Export ex = retargeted;
+  // the scene where the character stands in it: imhap's world in the file's frame, on its floor
+  for (ExportMesh mesh : options.scene_meshes) {
+    for (Vec3& p : mesh.positions) p = c.file_from_imhap * (p + Vec3(0.0, c.floor_height, 0.0));
+    ex.meshes.push_back(std::move(mesh));
   }
   if ((format == ClipFormat::kGlb || format == ClipFormat::kGltf) && c.format == CharacterFormat::kGltf) {
     return AddAnimationToGltf(c.source_bytes, c.source, c.gltf_nodes, ex, GltfWriteOptions{format == ClipFormat::kGlb});
   }
+  // every other output is Y up: a file that stands along another axis (a Z-up BVH) is turned
+  const Vec3 up = c.file_from_imhap * Vec3::UnitY();
+  if ((up - Vec3::UnitY()).norm() > 1e-9) RotateExport(&ex, Quat::FromTwoVectors(up, Vec3::UnitY()));
   return SerializeExport(ex, format, options);
 }
 

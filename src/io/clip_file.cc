@@ -257,7 +257,9 @@ Expected<std::string> SerializeClip(const Clip& clip, ClipFormat format, const C
   export_options.root_motion = options.root_motion;
   // (a BVH has no visible body)
   export_options.shapes = format != ClipFormat::kBvh;
-  return SerializeExport(MakeExport(clip, export_options), format, options);
+  Export ex = MakeExport(clip, export_options);
+  ex.meshes.insert(ex.meshes.end(), options.scene_meshes.begin(), options.scene_meshes.end());
+  return SerializeExport(ex, format, options);
 }
 
 }  // namespace imhap

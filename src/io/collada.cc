@@ -210,61 +210,106 @@ std::string ExportToCollada(const Export& ex) {
     rest_world[j] = joint.parent < 0 ? local : Matrix4(rest_world[joint.parent] * local);
   }
 
-  // the visible body: one mesh of every capsule, each vertex bound to its joint with weight 1
-  std::vector<Vec3> positions;
-  std::vector<int> triangles, vertex_joint;
-  for (const SegmentShape& shape : ex.shapes) {
-    if (shape.joint < 0 || shape.joint >= n || !(shape.radius > 0.0)) continue;
-    AppendCapsule(shape, rest_world[shape.joint], &positions, &triangles);
-    vertex_joint.resize(positions.size(), shape.joint);
+  // the visible body: one mesh of every capsule, each vertex bound to its joint with weight 1;
+  // then the export's own meshes (a character's skinned ones, the scene's static ones)
+  struct MeshOut {
+    std::string id, name;
+    std::vector<Vec3> positions;
+    std::vector<int> triangles;
+    std::vector<std::vector<VertexWeight>> weights;  // empty: static
+    Vec3 color;
+  };
+  std::vector<MeshOut> meshes;
+  {
+    MeshOut body{"body", "body", {}, {}, {}, Vec3(0.8, 0.62, 0.5)};
+    std::vector<int> vertex_joint;
+    for (const SegmentShape& shape : ex.shapes) {
+      if (shape.joint < 0 || shape.joint >= n || !(shape.radius > 0.0)) continue;
+      AppendCapsule(shape, rest_world[shape.joint], &body.positions, &body.triangles);
+      vertex_joint.resize(body.positions.size(), shape.joint);
+    }
+    for (int joint : vertex_joint) body.weights.push_back({VertexWeight{joint, 1.0}});
+    if (!body.positions.empty()) meshes.push_back(std::move(body));
   }
-  const bool skinned = !positions.empty();
-  if (skinned) {
-    pugi::xml_node effect = Child(Child(collada, "library_effects"), "effect");
-    Attr(effect, "id", "body-effect");
+  for (const ExportMesh& m : ex.meshes) {
+    if (m.positions.empty() || m.triangles.empty()) continue;
+    MeshOut out;
+    std::string id = IdFrom(m.name.empty() ? std::string("mesh") : m.name);
+    for (int k = 2; used.count(id); ++k) id = IdFrom(m.name.empty() ? std::string("mesh") : m.name) + "_" + std::to_string(k);
+    used.insert(id);
+    out.id = id;
+    out.name = m.name.empty() ? id : m.name;
+    out.positions = m.positions;
+    const int count = int(m.positions.size());
+    for (const auto& t : m.triangles) {
+      if (t[0] < 0 || t[1] < 0 || t[2] < 0 || t[0] >= count || t[1] >= count || t[2] >= count) continue;
+      out.triangles.insert(out.triangles.end(), {t[0], t[1], t[2]});
+    }
+    if (m.skinned()) {
+      out.weights.resize(m.positions.size());
+      for (int v = 0; v < count && v < int(m.weights.size()); ++v)
+        for (const VertexWeight& w : m.weights[v])
+          if (w.joint >= 0 && w.joint < n && w.weight > 0.0) out.weights[v].push_back(w);
+    }
+    out.color = m.color;
+    meshes.push_back(std::move(out));
+  }
+  pugi::xml_node library_effects, library_materials, library_geometries, library_controllers;
+  if (!meshes.empty()) {
+    library_effects = Child(collada, "library_effects");
+    library_materials = Child(collada, "library_materials");
+    library_geometries = Child(collada, "library_geometries");
+  }
+  for (const MeshOut& m : meshes) {
+    pugi::xml_node effect = Child(library_effects, "effect");
+    Attr(effect, "id", m.id + "-effect");
     pugi::xml_node technique = Child(Child(effect, "profile_COMMON"), "technique");
     Attr(technique, "sid", "common");
     pugi::xml_node color = Child(Child(Child(technique, "lambert"), "diffuse"), "color");
     Attr(color, "sid", "diffuse");
-    SetText(color, "0.8 0.62 0.5 1");
-    pugi::xml_node material = Child(Child(collada, "library_materials"), "material");
-    Attr(material, "id", "body-material");
-    Attr(material, "name", "body");
-    Attr(Child(material, "instance_effect"), "url", "#body-effect");
+    std::string rgb;
+    for (int k = 0; k < 3; ++k) AppendNumber(&rgb, m.color[k]), rgb += ' ';
+    SetText(color, rgb + "1");
+    pugi::xml_node material = Child(library_materials, "material");
+    Attr(material, "id", m.id + "-material");
+    Attr(material, "name", m.name);
+    Attr(Child(material, "instance_effect"), "url", "#" + m.id + "-effect");
 
-    pugi::xml_node geometry = Child(Child(collada, "library_geometries"), "geometry");
-    Attr(geometry, "id", "body-mesh");
-    Attr(geometry, "name", "body");
+    pugi::xml_node geometry = Child(library_geometries, "geometry");
+    Attr(geometry, "id", m.id + "-mesh");
+    Attr(geometry, "name", m.name);
     pugi::xml_node mesh = Child(geometry, "mesh");
     std::string text;
-    for (std::size_t i = 0; i < positions.size(); ++i) {
+    for (std::size_t i = 0; i < m.positions.size(); ++i) {
       if (i) text += ' ';
-      AppendNumber(&text, positions[i].x());
+      AppendNumber(&text, m.positions[i].x());
       text += ' ';
-      AppendNumber(&text, positions[i].y());
+      AppendNumber(&text, m.positions[i].y());
       text += ' ';
-      AppendNumber(&text, positions[i].z());
+      AppendNumber(&text, m.positions[i].z());
     }
-    FloatSource(mesh, "body-mesh-positions", text, positions.size(), 3, {{"X", "float"}, {"Y", "float"}, {"Z", "float"}});
+    FloatSource(mesh, m.id + "-mesh-positions", text, m.positions.size(), 3, {{"X", "float"}, {"Y", "float"}, {"Z", "float"}});
     pugi::xml_node vertices = Child(mesh, "vertices");
-    Attr(vertices, "id", "body-mesh-vertices");
-    Input(vertices, "POSITION", "body-mesh-positions");
+    Attr(vertices, "id", m.id + "-mesh-vertices");
+    Input(vertices, "POSITION", m.id + "-mesh-positions");
     pugi::xml_node tris = Child(mesh, "triangles");
-    Attr(tris, "material", "body-material");
-    Attr(tris, "count", std::to_string(triangles.size() / 3));
-    Input(tris, "VERTEX", "body-mesh-vertices", 0);
+    Attr(tris, "material", m.id + "-material");
+    Attr(tris, "count", std::to_string(m.triangles.size() / 3));
+    Input(tris, "VERTEX", m.id + "-mesh-vertices", 0);
     text.clear();
-    for (std::size_t i = 0; i < triangles.size(); ++i) {
+    for (std::size_t i = 0; i < m.triangles.size(); ++i) {
       if (i) text += ' ';
-      text += std::to_string(triangles[i]);
+      text += std::to_string(m.triangles[i]);
     }
     SetText(Child(tris, "p"), text);
+    if (m.weights.empty()) continue;
 
-    pugi::xml_node controller = Child(Child(collada, "library_controllers"), "controller");
-    Attr(controller, "id", "body-skin");
-    Attr(controller, "name", "body");
+    if (!library_controllers) library_controllers = Child(collada, "library_controllers");
+    pugi::xml_node controller = Child(library_controllers, "controller");
+    Attr(controller, "id", m.id + "-skin");
+    Attr(controller, "name", m.name);
     pugi::xml_node skin = Child(controller, "skin");
-    Attr(skin, "source", "#body-mesh");
+    Attr(skin, "source", "#" + m.id + "-mesh");
     SetText(Child(skin, "bind_shape_matrix"), MatrixText(Matrix4::Identity()));
     std::string names, inverse_binds;
     for (int j = 0; j < n; ++j) {
@@ -275,25 +320,34 @@ std::string ExportToCollada(const Export& ex) {
       names += ids[j];
       AppendMatrix(&inverse_binds, rest_world[j].inverse());
     }
-    NameSource(skin, "body-skin-joints", names, n, "JOINT");
-    FloatSource(skin, "body-skin-bind-poses", inverse_binds, n, 16, {{"TRANSFORM", "float4x4"}});
-    FloatSource(skin, "body-skin-weights", "1", 1, 1, {{"WEIGHT", "float"}});
-    pugi::xml_node joints = Child(skin, "joints");
-    Input(joints, "JOINT", "body-skin-joints");
-    Input(joints, "INV_BIND_MATRIX", "body-skin-bind-poses");
-    pugi::xml_node weights = Child(skin, "vertex_weights");
-    Attr(weights, "count", std::to_string(positions.size()));
-    Input(weights, "JOINT", "body-skin-joints", 0);
-    Input(weights, "WEIGHT", "body-skin-weights", 1);
-    std::string vcount, v;
-    for (std::size_t i = 0; i < positions.size(); ++i) {
-      if (i) {
-        vcount += ' ';
-        v += ' ';
+    NameSource(skin, m.id + "-skin-joints", names, n, "JOINT");
+    FloatSource(skin, m.id + "-skin-bind-poses", inverse_binds, n, 16, {{"TRANSFORM", "float4x4"}});
+    // the distinct weights, in order of first use
+    std::vector<double> weight_values;
+    std::string vcount, v, weight_text;
+    for (std::size_t i = 0; i < m.weights.size(); ++i) {
+      if (i) vcount += ' ';
+      vcount += std::to_string(m.weights[i].size());
+      for (const VertexWeight& w : m.weights[i]) {
+        std::size_t index = 0;
+        while (index < weight_values.size() && weight_values[index] != w.weight) ++index;
+        if (index == weight_values.size()) weight_values.push_back(w.weight);
+        if (!v.empty()) v += ' ';
+        v += std::to_string(w.joint) + " " + std::to_string(index);
       }
-      vcount += '1';
-      v += std::to_string(vertex_joint[i]) + " 0";
     }
+    for (std::size_t i = 0; i < weight_values.size(); ++i) {
+      if (i) weight_text += ' ';
+      AppendNumber(&weight_text, weight_values[i]);
+    }
+    FloatSource(skin, m.id + "-skin-weights", weight_text, weight_values.size(), 1, {{"WEIGHT", "float"}});
+    pugi::xml_node joints = Child(skin, "joints");
+    Input(joints, "JOINT", m.id + "-skin-joints");
+    Input(joints, "INV_BIND_MATRIX", m.id + "-skin-bind-poses");
+    pugi::xml_node weights = Child(skin, "vertex_weights");
+    Attr(weights, "count", std::to_string(m.weights.size()));
+    Input(weights, "JOINT", m.id + "-skin-joints", 0);
+    Input(weights, "WEIGHT", m.id + "-skin-weights", 1);
     SetText(Child(weights, "vcount"), vcount);
     SetText(Child(weights, "v"), v);
   }
@@ -352,19 +406,25 @@ std::string ExportToCollada(const Export& ex) {
     SetText(matrix, MatrixText(RigidTransform(joint.rest_translation, joint.rest_rotation)));
     nodes[j] = node;
   }
-  if (skinned) {
+  for (const MeshOut& m : meshes) {
     pugi::xml_node body = Child(scene, "node");
-    Attr(body, "id", "body");
-    Attr(body, "name", "body");
+    Attr(body, "id", m.id);
+    Attr(body, "name", m.name);
     Attr(body, "type", "NODE");
-    pugi::xml_node instance = Child(body, "instance_controller");
-    Attr(instance, "url", "#body-skin");
-    for (int j = 0; j < n; ++j) {
-      if (rig.joints[j].parent < 0) SetText(Child(instance, "skeleton"), "#" + ids[j]);
+    pugi::xml_node instance;
+    if (m.weights.empty()) {
+      instance = Child(body, "instance_geometry");
+      Attr(instance, "url", "#" + m.id + "-mesh");
+    } else {
+      instance = Child(body, "instance_controller");
+      Attr(instance, "url", "#" + m.id + "-skin");
+      for (int j = 0; j < n; ++j) {
+        if (rig.joints[j].parent < 0) SetText(Child(instance, "skeleton"), "#" + ids[j]);
+      }
     }
     pugi::xml_node material = Child(Child(Child(instance, "bind_material"), "technique_common"), "instance_material");
-    Attr(material, "symbol", "body-material");
-    Attr(material, "target", "#body-material");
+    Attr(material, "symbol", m.id + "-material");
+    Attr(material, "target", "#" + m.id + "-material");
   }
   Attr(Child(Child(collada, "scene"), "instance_visual_scene"), "url", "#imhap_scene");
 

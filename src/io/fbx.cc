@@ -398,12 +398,12 @@ void WriteGlobalSettings(RecordWriter& w, const Export& ex, double unit_scale_fa
   w.End();
 }
 
-// `clusters` < 0: no mesh
-void WriteDefinitions(RecordWriter& w, int joints, int channels, bool pose, int clusters) {
+// `meshes` Mesh models (with their Geometry and one shared Material), `deformers` Skins and Clusters
+void WriteDefinitions(RecordWriter& w, int joints, int channels, bool pose, int meshes, int deformers) {
   const int curves = 3 * channels;
-  const bool mesh = clusters >= 0;
-  const int models = joints + (mesh ? 1 : 0);
-  const int total = 1 + models + joints + (pose ? 1 : 0) + 2 + channels + curves + (mesh ? 3 + clusters : 0);
+  const bool mesh = meshes > 0;
+  const int models = joints + meshes;
+  const int total = 1 + models + joints + (pose ? 1 : 0) + 2 + channels + curves + (mesh ? 2 * meshes + deformers : 0);
   w.Begin("Definitions");
   Leaf(w, "Version", std::int32_t(100));
   Leaf(w, "Count", std::int32_t(total));
@@ -471,13 +471,15 @@ void WriteDefinitions(RecordWriter& w, int joints, int channels, bool pose, int 
     for (std::string_view type : {"Geometry", "Material"}) {
       w.Begin("ObjectType");
       w.Str(type);
-      Leaf(w, "Count", std::int32_t(1));
+      Leaf(w, "Count", std::int32_t(meshes));
       w.End();
     }
-    w.Begin("ObjectType");
-    w.Str("Deformer");
-    Leaf(w, "Count", std::int32_t(1 + clusters));
-    w.End();
+    if (deformers > 0) {
+      w.Begin("ObjectType");
+      w.Str("Deformer");
+      Leaf(w, "Count", std::int32_t(deformers));
+      w.End();
+    }
   }
 
   if (pose) {
@@ -545,10 +547,15 @@ void WriteDefinitions(RecordWriter& w, int joints, int channels, bool pose, int 
 
 // The capsule body: every shape tessellated in its joint's rest frame and put in the rest pose.
 struct BodyMesh {
+  std::string name;
   std::vector<double> vertices;       // x y z per vertex, file units, rest pose world
   std::vector<std::int32_t> polygons;  // vertex indices, each polygon's last one as -(index + 1)
   std::vector<double> normals;         // x y z per vertex, rest pose world
-  std::vector<int> joint_of;           // per vertex: the rig joint it moves with
+  std::vector<int> joint_of;           // per vertex: the rig joint it moves with (the capsules)
+  std::vector<std::vector<VertexWeight>> weights;  // per vertex, when not rigid (an ExportMesh's)
+  Vec3 color = Vec3(0.7, 0.7, 0.7);
+  bool skinned = true;
+  std::size_t vertex_count() const { return vertices.size() / 3; }
 };
 
 constexpr int kCapsuleSegments = 12;  // around the axis
@@ -609,6 +616,54 @@ BodyMesh MakeBodyMesh(const Export& ex, const RigWorld& rest, double scale) {
   return mesh;
 }
 
+// an export's mesh: its triangles, smooth normals (area weighted), its weights or none
+BodyMesh MakeMesh(const ExportMesh& in, int joints, double scale) {
+  BodyMesh mesh;
+  mesh.name = in.name;
+  mesh.color = in.color;
+  mesh.skinned = in.skinned();
+  const int n = int(in.positions.size());
+  std::vector<Vec3> normals(in.positions.size(), Vec3::Zero());
+  for (const auto& t : in.triangles) {
+    if (t[0] < 0 || t[1] < 0 || t[2] < 0 || t[0] >= n || t[1] >= n || t[2] >= n) continue;
+    const Vec3 face = (in.positions[t[1]] - in.positions[t[0]]).cross(in.positions[t[2]] - in.positions[t[0]]);
+    for (int k : t) normals[k] += face;
+    mesh.polygons.insert(mesh.polygons.end(), {t[0], t[1], -(t[2] + 1)});
+  }
+  for (int v = 0; v < n; ++v) {
+    const Vec3 p = in.positions[v] * scale;
+    const Vec3 normal = normals[v].norm() > 1e-20 ? Vec3(normals[v].normalized()) : Vec3(Vec3::UnitY());
+    mesh.vertices.insert(mesh.vertices.end(), {p.x(), p.y(), p.z()});
+    mesh.normals.insert(mesh.normals.end(), {normal.x(), normal.y(), normal.z()});
+  }
+  if (mesh.skinned) {
+    mesh.weights.resize(in.positions.size());
+    for (int v = 0; v < n && v < int(in.weights.size()); ++v)
+      for (const VertexWeight& w : in.weights[v])
+        if (w.joint >= 0 && w.joint < joints && w.weight > 0.0) mesh.weights[v].push_back(w);
+  }
+  return mesh;
+}
+
+// per joint, the vertices of `mesh` it moves and their weights
+void ClusterData(const BodyMesh& mesh, int joints, std::vector<std::vector<std::int32_t>>* vertices,
+                 std::vector<std::vector<double>>* weights) {
+  vertices->assign(std::size_t(joints), {});
+  weights->assign(std::size_t(joints), {});
+  if (!mesh.skinned) return;
+  for (std::size_t v = 0; v < mesh.vertex_count(); ++v) {
+    if (mesh.weights.empty()) {
+      (*vertices)[mesh.joint_of[v]].push_back(std::int32_t(v));
+      (*weights)[mesh.joint_of[v]].push_back(1.0);
+      continue;
+    }
+    for (const VertexWeight& w : mesh.weights[v]) {
+      (*vertices)[w.joint].push_back(std::int32_t(v));
+      (*weights)[w.joint].push_back(w.weight);
+    }
+  }
+}
+
 // the inverse of a rigid world matrix, in the same layout as MatrixOf
 std::array<double, 16> InverseMatrixOf(const Vec3& position, const Quat& orientation) {
   const Quat inverse = orientation.normalized().conjugate();
@@ -646,7 +701,8 @@ void WriteTracks(RecordWriter& w, const Export& ex) {
 void WriteBody(RecordWriter& w, const Export& ex, const BodyMesh& mesh, const std::string& name, std::int64_t mesh_id,
                std::int64_t geometry_id, std::int64_t material_id, std::int64_t skin_id, const Rig& rig,
                const RigWorld& rest, double scale, const std::vector<std::int64_t>& cluster_ids,
-               const std::vector<std::vector<std::int32_t>>& cluster_vertices) {
+               const std::vector<std::vector<std::int32_t>>& cluster_vertices,
+               const std::vector<std::vector<double>>& cluster_weights) {
   w.Begin("Model");
   w.I64(mesh_id);
   w.Str(NameClass(name, "Model"));
@@ -655,7 +711,7 @@ void WriteBody(RecordWriter& w, const Export& ex, const BodyMesh& mesh, const st
   w.Begin("Properties70");
   PEnum(w, "InheritType", 1);
   PInt(w, "DefaultAttributeIndex", 0);
-  WriteTracks(w, ex);  // here too: Blender keeps an object's user properties, not a bone's
+  if (mesh.skinned) WriteTracks(w, ex);  // here too: Blender keeps an object's user properties, not a bone's
   w.End();
   Leaf(w, "MultiLayer", std::int32_t(0));
   Leaf(w, "MultiTake", std::int32_t(0));
@@ -716,18 +772,19 @@ void WriteBody(RecordWriter& w, const Export& ex, const BodyMesh& mesh, const st
 
   w.Begin("Material");
   w.I64(material_id);
-  w.Str(NameClass("skin", "Material"));
+  w.Str(NameClass(mesh.joint_of.empty() ? name : std::string("skin"), "Material"));
   w.Str("");
   Leaf(w, "Version", std::int32_t(102));
   Leaf(w, "ShadingModel", std::string_view("lambert"));
   Leaf(w, "MultiLayer", std::int32_t(0));
   w.Begin("Properties70");
   PString(w, "ShadingModel", "lambert");
-  PVec(w, "DiffuseColor", "Color", "", "A", Vec3(0.7, 0.7, 0.7));
+  PVec(w, "DiffuseColor", "Color", "", "A", mesh.color);
   PNumber(w, "DiffuseFactor", 1.0, "A");
   w.End();
   w.End();
 
+  if (!mesh.skinned) return;
   w.Begin("Deformer");
   w.I64(skin_id);
   w.Str(NameClass(name, "Deformer"));
@@ -749,9 +806,8 @@ void WriteBody(RecordWriter& w, const Export& ex, const BodyMesh& mesh, const st
     w.Begin("Indexes");
     w.I32Array(cluster_vertices[j]);
     w.End();
-    const std::vector<double> weights(cluster_vertices[j].size(), 1.0);
     w.Begin("Weights");
-    w.F64Array(weights);
+    w.F64Array(cluster_weights[j]);
     w.End();
     w.Begin("Transform");
     w.F64Array(InverseMatrixOf(rest.positions[j] * scale, rest.orientations[j]));
@@ -822,24 +878,51 @@ std::string ExportToFbx(const Export& ex, const FbxWriteOptions& options) {
     attribute_ids[j] = ids.Take();
   }
 
-  // the capsule body, and a cluster for each joint that moves some of it
+  // the capsule body and the export's meshes (a character's own, the scene's), and for a skinned
+  // one a cluster for each joint that moves some of it
   const RigWorld rest = RigWorldTransforms(rig, RestFrame(rig));
-  const BodyMesh mesh = options.mesh ? MakeBodyMesh(ex, rest, scale) : BodyMesh{};
-  const bool has_mesh = !mesh.joint_of.empty();
-  const std::string mesh_name = rig.Find("body") < 0 ? "body" : "body_mesh";
-  std::int64_t mesh_id = 0, geometry_id = 0, material_id = 0, skin_id = 0;
-  std::vector<std::int64_t> cluster_ids(n, 0);
-  std::vector<std::vector<std::int32_t>> cluster_vertices(n);
-  if (has_mesh) {
-    mesh_id = ids.Take();
-    geometry_id = ids.Take();
-    material_id = ids.Take();
-    skin_id = ids.Take();
-    for (std::size_t v = 0; v < mesh.joint_of.size(); ++v) cluster_vertices[mesh.joint_of[v]].push_back(std::int32_t(v));
-    for (int j = 0; j < n; ++j)
-      if (!cluster_vertices[j].empty()) cluster_ids[j] = ids.Take();
+  struct MeshIds {
+    BodyMesh mesh;
+    std::string name;
+    std::int64_t model = 0, geometry = 0, material = 0, skin = 0;
+    std::vector<std::int64_t> clusters;
+    std::vector<std::vector<std::int32_t>> vertices;
+    std::vector<std::vector<double>> weights;
+  };
+  std::vector<MeshIds> meshes;
+  if (options.mesh) {
+    BodyMesh body = MakeBodyMesh(ex, rest, scale);
+    if (!body.joint_of.empty()) {
+      body.name = "body";
+      meshes.push_back({std::move(body), "", 0, 0, 0, 0, {}, {}, {}});
+    }
   }
-  const int clusters = int(std::count_if(cluster_ids.begin(), cluster_ids.end(), [](std::int64_t id) { return id != 0; }));
+  for (const ExportMesh& m : ex.meshes) {
+    BodyMesh mesh = MakeMesh(m, n, scale);
+    if (mesh.vertex_count() > 0 && !mesh.polygons.empty()) meshes.push_back({std::move(mesh), "", 0, 0, 0, 0, {}, {}, {}});
+  }
+  int deformers = 0;
+  for (MeshIds& m : meshes) {
+    // a name no joint and no other mesh has
+    m.name = m.mesh.name.empty() ? std::string("mesh") : m.mesh.name;
+    for (int k = 2;; ++k) {
+      bool taken = rig.Find(m.name) >= 0;
+      for (const MeshIds& other : meshes) taken = taken || (&other != &m && other.name == m.name);
+      if (!taken) break;
+      m.name = (m.mesh.name.empty() ? std::string("mesh") : m.mesh.name) + (k == 2 ? "_mesh" : "_mesh" + std::to_string(k - 1));
+    }
+    m.model = ids.Take();
+    m.geometry = ids.Take();
+    m.material = ids.Take();
+    m.clusters.assign(std::size_t(n), 0);
+    ClusterData(m.mesh, n, &m.vertices, &m.weights);
+    if (m.mesh.skinned) {
+      m.skin = ids.Take();
+      ++deformers;
+      for (int j = 0; j < n; ++j)
+        if (!m.vertices[j].empty()) m.clusters[j] = ids.Take(), ++deformers;
+    }
+  }
 
   // the rest pose: each joint's static Lcl Translation / Lcl Rotation
   std::vector<Vec3> rest_euler(n);
@@ -906,7 +989,7 @@ std::string ExportToFbx(const Export& ex, const FbxWriteOptions& options) {
   w.End();
 
   Empty(w, "References");
-  WriteDefinitions(w, n, int(channels.size()), options.bind_pose, has_mesh ? clusters : -1);
+  WriteDefinitions(w, n, int(channels.size()), options.bind_pose, int(meshes.size()), deformers);
 
   w.Begin("Objects");
   // the ground root as a Null (see FbxWriteOptions::ground_root_null)
@@ -960,8 +1043,10 @@ std::string ExportToFbx(const Export& ex, const FbxWriteOptions& options) {
     w.End();
   }
 
-  if (has_mesh) WriteBody(w, ex, mesh, mesh_name, mesh_id, geometry_id, material_id, skin_id, rig, rest, scale, cluster_ids,
-                         cluster_vertices);
+  for (const MeshIds& m : meshes) {
+    WriteBody(w, ex, m.mesh, m.name, m.model, m.geometry, m.material, m.skin, rig, rest, scale, m.clusters, m.vertices,
+              m.weights);
+  }
 
   if (options.bind_pose) {
     w.Begin("Pose");
@@ -970,10 +1055,13 @@ std::string ExportToFbx(const Export& ex, const FbxWriteOptions& options) {
     w.Str("BindPose");
     Leaf(w, "Type", std::string_view("BindPose"));
     Leaf(w, "Version", std::int32_t(100));
-    Leaf(w, "NbPoseNodes", std::int32_t(n + (has_mesh ? 1 : 0)));
-    if (has_mesh) {
+    int skinned = 0;
+    for (const MeshIds& m : meshes) skinned += m.mesh.skinned;
+    Leaf(w, "NbPoseNodes", std::int32_t(n + skinned));
+    for (const MeshIds& m : meshes) {
+      if (!m.mesh.skinned) continue;
       w.Begin("PoseNode");
-      Leaf(w, "Node", mesh_id);
+      Leaf(w, "Node", m.model);
       w.Begin("Matrix");
       w.F64Array(MatrixOf(Vec3::Zero(), Quat::Identity()));
       w.End();
@@ -1070,15 +1158,16 @@ std::string ExportToFbx(const Export& ex, const FbxWriteOptions& options) {
     connect("OO", model_ids[j], parent < 0 ? 0 : model_ids[parent]);
     connect("OO", attribute_ids[j], model_ids[j]);
   }
-  if (has_mesh) {
-    connect("OO", mesh_id, 0);
-    connect("OO", geometry_id, mesh_id);
-    connect("OO", material_id, mesh_id);
-    connect("OO", skin_id, geometry_id);
+  for (const MeshIds& m : meshes) {
+    connect("OO", m.model, 0);
+    connect("OO", m.geometry, m.model);
+    connect("OO", m.material, m.model);
+    if (!m.mesh.skinned) continue;
+    connect("OO", m.skin, m.geometry);
     for (int j = 0; j < n; ++j) {
-      if (cluster_ids[j] == 0) continue;
-      connect("OO", cluster_ids[j], skin_id);
-      connect("OO", model_ids[j], cluster_ids[j]);
+      if (m.clusters[j] == 0) continue;
+      connect("OO", m.clusters[j], m.skin);
+      connect("OO", model_ids[j], m.clusters[j]);
     }
   }
   connect("OO", layer_id, stack_id);

@@ -129,8 +129,9 @@ struct NodeTrack {
 };
 
 // Adds one LINEAR animation of `frames` frames at `fps`, the key times i / fps.
+// `first`: before the model's other animations (the one viewers play and Blender makes active)
 Status AppendAnimation(tinygltf::Model* model, BufferWriter* writer, const std::string& name, double fps,
-                       int frames, const std::vector<NodeTrack>& tracks, Value extras) {
+                       int frames, const std::vector<NodeTrack>& tracks, Value extras, bool first = false) {
   std::vector<float> times(static_cast<std::size_t>(frames));
   for (int i = 0; i < frames; ++i) {
     times[std::size_t(i)] = float(i / fps);
@@ -176,7 +177,11 @@ Status AppendAnimation(tinygltf::Model* model, BufferWriter* writer, const std::
   }
   if (animation.channels.empty()) return Status::Ok();  // nothing moves: no animation (glTF needs a channel)
   animation.extras = std::move(extras);
-  model->animations.push_back(std::move(animation));
+  if (first) {
+    model->animations.insert(model->animations.begin(), std::move(animation));
+  } else {
+    model->animations.push_back(std::move(animation));
+  }
   return Status::Ok();
 }
 
@@ -349,6 +354,92 @@ void AddCapsule(const Xform& joint_rest, const SegmentShape& shape, int joint, i
       mesh->indices.insert(mesh->indices.end(), {at(r, j), at(r + 1, j + 1), at(r + 1, j)});
     }
     mesh->indices.insert(mesh->indices.end(), {top, at(ring_count - 1, j), at(ring_count - 1, j + 1)});
+  }
+}
+
+// An export's meshes (ExportMesh) as glTF meshes, each on a node at the scene's root: a skinned
+// one with the skin `skin` (its four largest weights, renormalised; rig joint j is skin joint j),
+// a static one (the scene's boxes) without. Skinned meshes are left out when `skin` < 0.
+void AddExportMeshes(tinygltf::Model* model, BufferWriter* writer, const std::vector<ExportMesh>& meshes, int skin,
+                     int joints, tinygltf::Scene* scene) {
+  for (const ExportMesh& in : meshes) {
+    if (in.skinned() && skin < 0) continue;
+    const int count = int(in.positions.size());
+    std::vector<float> positions, normals, weights;
+    std::vector<std::uint16_t> joint_indices;
+    std::vector<std::uint32_t> indices;
+    std::vector<Vec3> smooth(in.positions.size(), Vec3::Zero());
+    for (const auto& t : in.triangles) {
+      if (t[0] < 0 || t[1] < 0 || t[2] < 0 || t[0] >= count || t[1] >= count || t[2] >= count) continue;
+      const Vec3 face = (in.positions[t[1]] - in.positions[t[0]]).cross(in.positions[t[2]] - in.positions[t[0]]);
+      for (int k : t) smooth[k] += face, indices.push_back(std::uint32_t(k));
+    }
+    if (indices.empty()) continue;
+    for (int v = 0; v < count; ++v) {
+      const Vec3& p = in.positions[v];
+      const Vec3 normal = smooth[v].norm() > 1e-20 ? Vec3(smooth[v].normalized()) : Vec3(Vec3::UnitY());
+      positions.insert(positions.end(), {float(p.x()), float(p.y()), float(p.z())});
+      normals.insert(normals.end(), {float(normal.x()), float(normal.y()), float(normal.z())});
+      if (!in.skinned()) continue;
+      std::vector<VertexWeight> w;
+      if (v < int(in.weights.size()))
+        for (const VertexWeight& x : in.weights[v])
+          if (x.joint >= 0 && x.joint < joints && x.weight > 0.0) w.push_back(x);
+      std::stable_sort(w.begin(), w.end(), [](const VertexWeight& a, const VertexWeight& b) { return a.weight > b.weight; });
+      if (w.size() > 4) w.resize(4);
+      double sum = 0.0;
+      for (const VertexWeight& x : w) sum += x.weight;
+      if (w.empty() || !(sum > 0.0)) w = {VertexWeight{0, 1.0}}, sum = 1.0;
+      float written = 0.0f;
+      for (std::size_t k = 0; k < 4; ++k) {
+        const bool has = k < w.size();
+        joint_indices.push_back(std::uint16_t(has ? w[k].joint : 0));
+        // the last weight takes what rounding left, so that the four sum to 1 in float
+        const float value = !has ? 0.0f : k + 1 == w.size() ? 1.0f - written : float(w[k].weight / sum);
+        written += value;
+        weights.push_back(value);
+      }
+    }
+    tinygltf::Primitive primitive;
+    primitive.mode = TINYGLTF_MODE_TRIANGLES;
+    primitive.attributes["POSITION"] = writer->Floats(positions, TINYGLTF_TYPE_VEC3, 3, true, TINYGLTF_TARGET_ARRAY_BUFFER);
+    primitive.attributes["NORMAL"] = writer->Floats(normals, TINYGLTF_TYPE_VEC3, 3, false, TINYGLTF_TARGET_ARRAY_BUFFER);
+    if (in.skinned()) {
+      if (joints <= 256) {
+        const std::vector<std::uint8_t> small(joint_indices.begin(), joint_indices.end());
+        primitive.attributes["JOINTS_0"] = writer->Integers(small, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_TYPE_VEC4,
+                                                            4, TINYGLTF_TARGET_ARRAY_BUFFER);
+      } else {
+        primitive.attributes["JOINTS_0"] = writer->Integers(joint_indices, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
+                                                            TINYGLTF_TYPE_VEC4, 4, TINYGLTF_TARGET_ARRAY_BUFFER);
+      }
+      primitive.attributes["WEIGHTS_0"] = writer->Floats(weights, TINYGLTF_TYPE_VEC4, 4, false, TINYGLTF_TARGET_ARRAY_BUFFER);
+    }
+    if (count <= 65535) {
+      const std::vector<std::uint16_t> small(indices.begin(), indices.end());
+      primitive.indices = writer->Integers(small, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_SCALAR, 1,
+                                           TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+    } else {
+      primitive.indices = writer->Integers(indices, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, 1,
+                                           TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+    }
+    tinygltf::Material material;
+    material.name = in.name;
+    material.pbrMetallicRoughness.baseColorFactor = {in.color.x(), in.color.y(), in.color.z(), 1.0};
+    material.pbrMetallicRoughness.metallicFactor = 0.0;
+    material.pbrMetallicRoughness.roughnessFactor = 0.8;
+    model->materials.push_back(std::move(material));
+    primitive.material = int(model->materials.size()) - 1;
+    tinygltf::Mesh mesh;
+    mesh.name = in.name;
+    mesh.primitives.push_back(std::move(primitive));
+    model->meshes.push_back(std::move(mesh));
+    tinygltf::Node node;
+    node.name = in.name;
+    node.mesh = int(model->meshes.size()) - 1;
+    if (in.skinned()) node.skin = skin;
+    model->nodes.push_back(std::move(node));
+    scene->nodes.push_back(int(model->nodes.size()) - 1);
   }
 }
 
@@ -830,6 +921,7 @@ Expected<std::string> ExportToGltf(const Export& ex, const GltfWriteOptions& opt
     model.nodes.push_back(std::move(body_node));
     scene.nodes.push_back(int(model.nodes.size()) - 1);
   }
+  AddExportMeshes(&model, &writer, ex.meshes, 0, n, &scene);
   model.scenes.push_back(std::move(scene));
   model.defaultScene = 0;
 
@@ -1049,8 +1141,17 @@ Expected<std::string> AddAnimationToGltf(std::string_view source_bytes, const st
     buffer = int(model.buffers.size()) - 1;
   }
   BufferWriter writer(&model, buffer);
+  // the scene's static meshes (the character's own are in the file already)
+  if (model.scenes.empty()) {
+    model.scenes.emplace_back();
+    for (int i = 0; i < node_count; ++i)
+      if (tree->parent[std::size_t(i)] < 0) model.scenes[0].nodes.push_back(i);
+  }
+  const int scene = model.defaultScene >= 0 && model.defaultScene < int(model.scenes.size()) ? model.defaultScene : 0;
+  AddExportMeshes(&model, &writer, ex.meshes, -1, n, &model.scenes[std::size_t(scene)]);
+  // imhap's animation first: glTF viewers (three.js examples, Blender's importer) play the first
   if (Status ok = AppendAnimation(&model, &writer, options.animation_name, ex.fps, ex.frame_count(), animated_tracks,
-                                  ExportExtras(ex));
+                                  ExportExtras(ex), true);
       !ok) {
     return ok.error();
   }

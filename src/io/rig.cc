@@ -5,6 +5,7 @@
 #include <string>
 
 #include "imhap/scene/collision.h"
+#include "imhap/scene/scene.h"
 
 namespace imhap {
 
@@ -180,6 +181,81 @@ Export MakeExport(const Clip& clip, const ExportOptions& options) {
     }
   }
   return out;
+}
+
+}  // namespace imhap
+
+namespace imhap {
+
+ExportMesh BoxMesh(const std::string& name, const Vec3& center, const Vec3& size, const Quat& rotation, const Vec3& color) {
+  ExportMesh mesh;
+  mesh.name = name;
+  mesh.color = color;
+  const Vec3 half = 0.5 * size;
+  // each face: its normal axis and sign; four corners counter-clockwise seen from outside
+  for (int axis = 0; axis < 3; ++axis) {
+    for (int sign : {1, -1}) {
+      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+      Vec3 n = Vec3::Zero();
+      n[axis] = sign;
+      const int first = int(mesh.positions.size());
+      for (auto [a, b] : {std::pair{-1, -1}, std::pair{1, -1}, std::pair{1, 1}, std::pair{-1, 1}}) {
+        Vec3 p = n.cwiseProduct(half);
+        p[u] = a * half[u];
+        p[v] = sign * b * half[v];
+        mesh.positions.push_back(center + rotation * p);
+      }
+      mesh.triangles.push_back({first, first + 1, first + 2});
+      mesh.triangles.push_back({first, first + 2, first + 3});
+    }
+  }
+  return mesh;
+}
+
+std::vector<ExportMesh> SceneMeshes(const Clip& clip, const Scene* scene) {
+  const Vec3 chair_color(0.55, 0.38, 0.25), blocking_color(0.62, 0.62, 0.6), overhead_color(0.45, 0.55, 0.7);
+  auto yaw = [](double angle) { return Quat(Eigen::AngleAxisd(angle, Vec3::UnitY())); };
+  std::vector<ExportMesh> meshes;
+  if (scene) {
+    for (const Obstacle& obstacle : scene->obstacles) {
+      meshes.push_back(BoxMesh(obstacle.name.empty() ? "obstacle_" + std::to_string(meshes.size() + 1) : obstacle.name,
+                               obstacle.box.center, obstacle.box.size, yaw(obstacle.box.yaw),
+                               obstacle.kind == ObstacleKind::kOverhead ? overhead_color : blocking_color));
+    }
+    for (const SceneChair& chair : scene->chairs) {
+      const Box seat = chair.seat_box(), back = chair.back_box();
+      meshes.push_back(BoxMesh(chair.name + "_seat", seat.center, seat.size, yaw(seat.yaw), chair_color));
+      if (back.size.y() > 0.0) meshes.push_back(BoxMesh(chair.name + "_back", back.center, back.size, yaw(back.yaw), chair_color));
+    }
+    return meshes;
+  }
+  for (std::size_t i = 0; i < clip.chairs.size(); ++i) {
+    const Chair& chair = clip.chairs[i];
+    const double height = chair.seat_front.y();
+    if (!(height > 0.0)) continue;
+    const Vec3 forward(std::sin(chair.facing), 0.0, std::cos(chair.facing));
+    const Vec3 centre = Vec3(chair.seat_front.x(), 0.5 * height, chair.seat_front.z()) - 0.5 * chair.depth * forward;
+    meshes.push_back(BoxMesh(i == 0 ? std::string("chair_seat") : "chair_" + std::to_string(i + 1) + "_seat", centre,
+                             Vec3(chair.width, height, chair.depth), yaw(chair.facing), chair_color));
+  }
+  return meshes;
+}
+
+void RotateExport(Export* ex, const Quat& rotation) {
+  const Quat r = rotation.normalized();
+  for (int j = 0; j < ex->rig.size(); ++j) {
+    RigJoint& joint = ex->rig.joints[j];
+    if (joint.parent >= 0) continue;
+    joint.rest_translation = r * joint.rest_translation;
+    joint.rest_rotation = (r * joint.rest_rotation).normalized();
+    for (RigFrame& frame : ex->frames) {
+      frame.translations[j] = r * frame.translations[j];
+      frame.rotations[j] = (r * frame.rotations[j]).normalized();
+    }
+  }
+  for (ExportMesh& mesh : ex->meshes)
+    for (Vec3& p : mesh.positions) p = r * p;
+  for (Vec3& c : ex->com) c = r * c;
 }
 
 }  // namespace imhap

@@ -66,6 +66,9 @@ struct Character {
   std::vector<std::vector<std::string>> bvh_channels;  // BVH: the file's channels per rig joint
   std::vector<int> gltf_nodes;                          // glTF: the node of each rig joint
   std::string source_bytes;                             // glTF: the file, to add the animation to
+  // FBX, Collada: the file's skinned meshes (metres, the rig's frame, at its rest pose, weights on
+  // the rig's joints), written into FBX, Collada and glTF outputs
+  std::vector<ExportMesh> meshes;
   // measured
   BodyDescription body;             // the body the motions are generated for
   Skeleton skeleton;                // BuildSkeleton(body)
@@ -100,8 +103,10 @@ Expected<Export> RetargetClip(const Clip& clip, const Character& character,
                               RootMotion root_motion = RootMotion::kHips);
 
 // The bytes of a retargeted motion in `format`: for a character read from that format, the
-// character's own file animated (glTF: the source file with the animation added; BVH: its
-// hierarchy, channels and unit); otherwise the character's rig in the format's writer.
+// character's own file animated (glTF: the source file with the animation added first; BVH: its
+// hierarchy, channels and unit); otherwise the character's rig and meshes in the format's writer,
+// turned Y up when the file was not (a Z-up BVH). `options.scene_meshes` (imhap's world) are
+// put where the character stands in them.
 Expected<std::string> SerializeCharacterClip(const Character& character, const Export& retargeted, ClipFormat format,
                                              const ClipWriteOptions& options = {});
 

@@ -26,6 +26,9 @@ struct ClipWriteOptions {
   BvhUnits bvh_units = BvhUnits::kCentimetres;
   RootMotion root_motion = RootMotion::kHips;  // every format but JSON, which keeps world positions
   HAnimVersion hanim_version = HAnimVersion::k20;  // X3D's joint and segment names
+  // static meshes of the scene (chairs, boxes; `--with-scene`) in imhap's world, added to glTF,
+  // FBX and Collada outputs (SceneMeshes in rig.h)
+  std::vector<ExportMesh> scene_meshes;
 };
 
 // The bytes of `clip` in `format`. Deterministic.

@@ -13,6 +13,7 @@
 // units and axes at the file boundary and say so in the file.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -76,6 +77,40 @@ struct ExportMotion {
   int last_frame = 0;   // inclusive
 };
 
+// A triangle mesh carried into an export: a character's own skinned mesh (read from its file), or
+// a static piece of the scene (a chair, a box; `--with-scene`). Positions are in the file frame
+// (metres) with the rig at its rest pose; a skinned mesh is bound at that rest pose.
+struct VertexWeight {
+  int joint = 0;        // rig joint index
+  double weight = 0.0;  // the vertex's weights sum to 1
+};
+struct ExportMesh {
+  std::string name;
+  std::vector<Vec3> positions;                  // m
+  std::vector<std::array<int, 3>> triangles;    // vertex indices, counter-clockwise seen from outside
+  std::vector<std::vector<VertexWeight>> weights;  // per vertex; empty: a static mesh
+  Vec3 color = Vec3(0.7, 0.7, 0.7);             // diffuse colour, 0..1
+  bool skinned() const { return !weights.empty(); }
+};
+
+// A static box as an ExportMesh: 24 vertices (flat faces), 12 triangles; `size` the full extents
+// along the box's own axes, turned by `rotation` and centred on `center`.
+ExportMesh BoxMesh(const std::string& name, const Vec3& center, const Vec3& size, const Quat& rotation,
+                   const Vec3& color = Vec3(0.7, 0.7, 0.7));
+
+struct Scene;
+// The static meshes `--with-scene` adds to glTF, FBX and Collada exports, in imhap's world: each
+// chair as its seat block from the floor to the seat (named "<chair>_seat") and its backrest
+// ("<chair>_back", when it has one), each obstacle of the scene as its box (named after it).
+// The chairs are the scene's when `scene` is given (a plan), else the clip's ("chair", "chair_2"
+// ...: a clip's chairs have no backrest).
+std::vector<ExportMesh> SceneMeshes(const Clip& clip, const Scene* scene = nullptr);
+
+struct Export;
+// Turns a whole export by `rotation` about the origin (the roots' rest and animated transforms,
+// the meshes, the CoM): e.g. a Z-up rig made Y up.
+void RotateExport(Export* ex, const Quat& rotation);
+
 // How the character's travel over the ground is carried (docs/formats.md, "Root motion").
 enum class RootMotion {
   kHips,        // on the hips (humanoid_root), the default: the root joint carries the world path
@@ -97,6 +132,7 @@ struct Export {
   std::vector<ExportKeyframe> keyframes;
   std::vector<ExportMotion> motions;
   std::vector<SegmentShape> shapes;      // empty: no visible body
+  std::vector<ExportMesh> meshes;        // a character's own meshes and the scene's (glTF, FBX, Collada)
   RootMotion root_motion = RootMotion::kHips;
   std::string generator = "imhap";       // "imhap 0.1.0", for the files' asset/creator fields
   double stature = 0.0;                  // m, the body's rest height (0 if unknown)
