@@ -84,10 +84,11 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/view.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/web.cmake)
 
 # characters from files: mapping, measuring, retargeting
-imhap_test(character_tests io/character_test.cc io/character_gltf_test.cc)
+imhap_test(character_tests io/character_test.cc io/character_gltf_test.cc io/character_files_test.cc)
 target_compile_definitions(character_tests PRIVATE IMHAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(character_tests PRIVATE TinyGLTF::TinyGLTF)
 if(assimp_FOUND)
   target_compile_definitions(character_tests PRIVATE IMHAP_HAVE_ASSIMP=1)
   target_link_libraries(character_tests PRIVATE assimp::assimp)
 endif()
+include(${CMAKE_CURRENT_SOURCE_DIR}/characters.cmake)

@@ -96,15 +96,16 @@ Export MixamoCharacter() {
 }
 
 #ifdef IMHAP_HAVE_ASSIMP
-// world positions of the named nodes at every key of the file's last animation (Assimp)
+// world positions of the named nodes at every key of the file's first animation, imhap's (Assimp)
 std::map<std::string, std::vector<Vec3>> AssimpTracks(const std::string& bytes, std::size_t frames) {
   Assimp::Importer importer;
   const aiScene* scene = importer.ReadFileFromMemory(bytes.data(), bytes.size(), 0, "glb");
   EXPECT_NE(scene, nullptr) << importer.GetErrorString();
   std::map<std::string, std::vector<Vec3>> tracks;
   if (!scene) return tracks;
-  EXPECT_GE(scene->mNumAnimations, 2u);  // the file's own and imhap's
-  const aiAnimation* animation = scene->mAnimations[scene->mNumAnimations - 1];
+  EXPECT_GE(scene->mNumAnimations, 2u);  // imhap's, then the file's own
+  const aiAnimation* animation = scene->mAnimations[0];
+  EXPECT_STREQ(animation->mName.C_Str(), "imhap");
   std::map<std::string, const aiNodeAnim*> channels;
   for (unsigned c = 0; c < animation->mNumChannels; ++c) channels[animation->mChannels[c]->mNodeName.C_Str()] = animation->mChannels[c];
   for (std::size_t f = 0; f < frames; ++f) {
