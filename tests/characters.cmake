@@ -31,3 +31,17 @@ if(IMHAP_BLENDER)
                          FAIL_REGULAR_EXPRESSION "FAILED|Traceback")
   endforeach()
 endif()
+
+# the Khronos validator on --with-scene exports: a plan's boxes and chairs, an FBX character's
+# own skinned mesh written as glTF with a chair
+set(gltf_validator_modules "${PROJECT_SOURCE_DIR}/web/node_modules")
+if(IMHAP_NODE AND EXISTS "${gltf_validator_modules}/gltf-validator")
+  set(work ${CMAKE_CURRENT_BINARY_DIR}/gltf-validator-with-scene)
+  add_test(NAME Gltf.Validator.with-scene
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gltf/run_validator.sh ${IMHAP_NODE} ${gltf_validator_modules} ${work}
+                   bash -c "\"$0\" plan \"$1\"/examples/scenes/office.json --with-scene -o \"$2\"/office.glb &&
+                            \"$0\" generate stand-up --character \"$1\"/examples/characters/mychar.fbx --with-scene -o \"$2\"/fbxchar.glb -o \"$2\"/fbxchar.gltf"
+                   $<TARGET_FILE:imhap> ${PROJECT_SOURCE_DIR} ${work})
+  set_tests_properties(Gltf.Validator.with-scene PROPERTIES
+                       PASS_REGULAR_EXPRESSION "fbxchar\\.glb: validator [^:]*: 0 errors, 0 warnings.*office\\.glb: validator [^:]*: 0 errors, 0 warnings.*fbxchar\\.gltf: validator [^:]*: 0 errors, 0 warnings")
+endif()

@@ -326,8 +326,8 @@ ExportMesh SkinnedMesh(const std::string& name, const std::vector<Vec3>& bind, s
         it->weight += weight;
       }
     }
-    if (!(sum > 0.0)) {
-      mesh.positions[v] = bind[v];
+    if (!(sum > 0.0) || !rest.allFinite()) {
+      mesh.positions[v] = bind[v].allFinite() ? bind[v] : Vec3::Zero();
       out = {VertexWeight{std::max(fallback, 0), 1.0}};
       continue;
     }
@@ -439,7 +439,10 @@ void ReadFbxMeshes(const FbxDocument& doc, const FbxCharacter& fbx, const std::s
       if (owner != skin_id || !cluster_bone.count(cluster_id)) continue;
       const FbxRecord& cluster = *clusters[cluster_id];
       Affine transform, link;
-      if (!matrix(cluster, "Transform", &transform) || !matrix(cluster, "TransformLink", &link)) continue;
+      if (!matrix(cluster, "Transform", &transform) || !matrix(cluster, "TransformLink", &link) ||
+          !(std::abs(link.linear().determinant()) > 1e-12)) {
+        continue;
+      }
       const std::vector<double> indexes = numbers(cluster, "Indexes"), values = numbers(cluster, "Weights");
       const int joint = joint_of_model[cluster_bone[cluster_id]];
       // the vertex at bind: TransformLink * Transform * v; at rest: the joint's rest * TransformLink^-1 of that
@@ -640,12 +643,14 @@ Status FinishColladaRig(const pugi::xml_node& collada, const std::vector<pugi::x
         const std::string_view kind = primitive.name();
         if (kind != "triangles" && kind != "polylist" && kind != "polygons") continue;
         int stride = 1, vertex_offset = -1;
+        bool offsets_ok = true;
         for (pugi::xml_node input : primitive.children("input")) {
           const int offset = input.attribute("offset").as_int(0);
+          if (offset < 0 || offset > 64) offsets_ok = false;
           stride = std::max(stride, offset + 1);
           if (std::string_view(input.attribute("semantic").value()) == "VERTEX") vertex_offset = offset;
         }
-        if (vertex_offset < 0) continue;
+        if (vertex_offset < 0 || !offsets_ok) continue;
         std::vector<int> sizes;
         if (kind == "polylist") {
           for (double v : AllNumbers(primitive.child("vcount").child_value(), 4 * kMaxMeshVertices)) sizes.push_back(int(v));
@@ -706,21 +711,27 @@ Status FinishColladaRig(const pugi::xml_node& collada, const std::vector<pugi::x
         if (joint < 0) continue;
         influences[k].joint = joint;
         if (inverse_binds.size() >= 16 * (k + 1)) {
-          const Affine bind_joint = matrix_of(inverse_binds, 16 * k).inverse();
-          influences[k].bind_to_rest = RigidOf(world.positions[joint], world.orientations[joint]) * RigidPart(bind_joint).inverse();
+          const Affine inverse_bind = matrix_of(inverse_binds, 16 * k);
+          const Affine bind_joint = inverse_bind.inverse();
+          if (inverse_bind.matrix().allFinite() && bind_joint.matrix().allFinite() &&
+              std::abs(inverse_bind.linear().determinant()) > 1e-12) {
+            influences[k].bind_to_rest = RigidOf(world.positions[joint], world.orientations[joint]) * RigidPart(bind_joint).inverse();
+          }
         }
       }
       const pugi::xml_node vertex_weights = skin.child("vertex_weights");
       int weight_stride = 1, joint_offset = -1, weight_offset = -1;
       pugi::xml_node weight_source;
+      bool weight_offsets_ok = true;
       for (pugi::xml_node input : vertex_weights.children("input")) {
         const int offset = input.attribute("offset").as_int(0);
+        if (offset < 0 || offset > 64) weight_offsets_ok = false;
         weight_stride = std::max(weight_stride, offset + 1);
         const std::string_view semantic = input.attribute("semantic").value();
         if (semantic == "JOINT") joint_offset = offset;
         if (semantic == "WEIGHT") weight_offset = offset, weight_source = ref(input.attribute("source").value());
       }
-      if (joint_offset < 0 || weight_offset < 0) continue;
+      if (joint_offset < 0 || weight_offset < 0 || !weight_offsets_ok) continue;
       const std::vector<double> weight_values = source_values(weight_source, 16 * kMaxMeshVertices);
       const std::vector<double> vcount = AllNumbers(vertex_weights.child("vcount").child_value(), count);
       const std::vector<double> v = AllNumbers(vertex_weights.child("v").child_value(), 64 * kMaxMeshVertices);

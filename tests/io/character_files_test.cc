@@ -286,3 +286,36 @@ TEST(CharacterFiles, WithSceneTheChairAndTheBoxesAreInTheExports) {
 
 }  // namespace
 }  // namespace imhap
+
+namespace imhap {
+namespace {
+
+// a damaged skin in a Collada or FBX character costs its mesh at worst, never the skeleton
+TEST(CharacterFiles, DamagedSkinsLeaveTheSkeletonReadable) {
+  const std::string dae = *ReadFile(Sample("mychar.dae"));
+  auto replace_all = [](std::string text, const std::string& from, const std::string& to) {
+    for (std::size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
+      text.replace(at, from.size(), to);
+    return text;
+  };
+  const std::vector<std::string> damaged = {
+      replace_all(dae, "offset=\"1\"", "offset=\"-7\""),
+      replace_all(dae, "offset=\"1\"", "offset=\"100000\""),
+      replace_all(dae, "<vcount>", "<vcount>99999999 "),
+      replace_all(dae, "0 0 0 1</float_array>", "0 0 0 nan</float_array>"),
+      replace_all(dae, "<v>", "<v>-3 -4 77777 88888 "),
+      replace_all(dae, "#Armature_Body-skin", "#nothing"),
+      replace_all(dae, "<p>", "<p>1e300 -1 "),
+  };
+  for (std::size_t i = 0; i < damaged.size(); ++i) {
+    ASSERT_NE(damaged[i], dae) << i;
+    auto c = LoadCharacterFromBytes(damaged[i], "damaged.dae");
+    ASSERT_TRUE(c) << i << ": " << c.error().message;
+    EXPECT_NEAR(c->skeleton.stature, 1.681, 0.005) << i;
+    for (const ExportMesh& mesh : c->meshes)
+      for (const Vec3& p : mesh.positions) EXPECT_TRUE(p.allFinite()) << i;
+  }
+}
+
+}  // namespace
+}  // namespace imhap
