@@ -19,8 +19,8 @@ if(IMHAP_BLENDER)
            COMMAND ${PROJECT_SOURCE_DIR}/examples/characters/make_characters.sh ${IMHAP_BLENDER} ${rigs})
   set_tests_properties(Blender.Characters.make PROPERTIES FIXTURES_SETUP blender_rigs
                        PASS_REGULAR_EXPRESSION "imhap-characters: wrote")
-  # the mesh as Blender imports it: FBX and Collada 176 vertices (22 boxes), glTF 528 (split normals)
-  foreach(case "dae;glb:176;fbx:176;dae:176" "fbx;glb:176;fbx:176;dae:176" "glb;glb:528;fbx:0;dae:0")
+  # the mesh as Blender imports it: 176 vertices (22 boxes), 528 from the glTF (its split normals)
+  foreach(case "dae;glb:176;fbx:176;dae:176" "fbx;glb:176;fbx:176;dae:176" "glb;glb:528;fbx:528;dae:528")
     list(GET case 0 format)
     list(SUBLIST case 1 -1 outputs)
     add_test(NAME Blender.Characters.${format}

@@ -908,6 +908,7 @@ Expected<ReadRig> ReadAnyRig(std::string_view bytes, const std::string& path) {
     out.format = CharacterFormat::kGltf;
     out.rig = std::move(character->rig);
     out.gltf_nodes = std::move(character->nodes);
+    out.meshes = std::move(character->meshes);
     out.unit_known = true;
     out.unit_reason = "glTF is in metres";
     return out;

@@ -4,6 +4,8 @@
 // system callbacks on), which is what the header declares without any TINYGLTF_* macro.
 #include <tiny_gltf.h>
 
+#include <Eigen/SVD>
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -14,6 +16,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <utility>
 
@@ -818,6 +821,150 @@ bool IsEndSiteNode(const tinygltf::Node& node) {
          node.extras.Get("end_site").Get<bool>();
 }
 
+// An accessor's values as doubles, `components` per element (normalised integers scaled to
+// 0..1); nullopt when it is not that shape, is sparse or runs past its buffer.
+std::optional<std::vector<double>> AccessorValues(const tinygltf::Model& model, int index, int components) {
+  if (index < 0 || index >= int(model.accessors.size())) return std::nullopt;
+  const tinygltf::Accessor& a = model.accessors[std::size_t(index)];
+  if (a.sparse.isSparse || a.bufferView < 0 || a.bufferView >= int(model.bufferViews.size())) return std::nullopt;
+  if (tinygltf::GetNumComponentsInType(std::uint32_t(a.type)) != components) return std::nullopt;
+  const tinygltf::BufferView& view = model.bufferViews[std::size_t(a.bufferView)];
+  if (view.buffer < 0 || view.buffer >= int(model.buffers.size())) return std::nullopt;
+  const std::vector<unsigned char>& data = model.buffers[std::size_t(view.buffer)].data;
+  const int size = tinygltf::GetComponentSizeInBytes(std::uint32_t(a.componentType));
+  if (size <= 0) return std::nullopt;
+  const std::size_t element = std::size_t(size) * std::size_t(components);
+  const std::size_t stride = view.byteStride ? view.byteStride : element;
+  const std::size_t start = view.byteOffset + a.byteOffset;
+  // the last element ends within the view, and the view within the buffer
+  if (a.count == 0 || stride < element || view.byteOffset > data.size() || view.byteLength > data.size() - view.byteOffset ||
+      a.byteOffset > view.byteLength || element > view.byteLength - a.byteOffset ||
+      a.count - 1 > (view.byteLength - a.byteOffset - element) / stride) {
+    return std::nullopt;
+  }
+  std::vector<double> out;
+  out.reserve(a.count * std::size_t(components));
+  for (std::size_t i = 0; i < a.count; ++i) {
+    const unsigned char* p = data.data() + start + i * stride;
+    for (int c = 0; c < components; ++c, p += size) {
+      double v = 0.0;
+      switch (a.componentType) {
+        case TINYGLTF_COMPONENT_TYPE_FLOAT: { float f; std::memcpy(&f, p, 4); v = f; break; }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: v = p[0] / (a.normalized ? 255.0 : 1.0); break;
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: { std::uint16_t u; std::memcpy(&u, p, 2); v = u / (a.normalized ? 65535.0 : 1.0); break; }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: { std::uint32_t u; std::memcpy(&u, p, 4); v = u; break; }
+        default: return std::nullopt;
+      }
+      out.push_back(v);
+    }
+  }
+  return out;
+}
+
+// The meshes skinned with the first skin (their TRIANGLES primitives: POSITION, JOINTS_0,
+// WEIGHTS_0, indices), at the rig's rest pose, weights on the rig's joints. A primitive that
+// cannot be read is left out.
+void ReadSkinnedMeshes(const tinygltf::Model& model, const std::vector<int>& rig_index, const std::vector<Xform>& world,
+                       GltfCharacter* character) {
+  if (model.skins.empty()) return;
+  const tinygltf::Skin& skin = model.skins.front();
+  const std::size_t joints = skin.joints.size();
+  // per skin joint: the rig joint and bind -> rest (both rigid)
+  std::vector<int> joint_of(joints, -1);
+  std::vector<Eigen::Affine3d> bind_to_rest(joints, Eigen::Affine3d::Identity());
+  std::optional<std::vector<double>> inverse_binds;
+  if (skin.inverseBindMatrices >= 0) inverse_binds = AccessorValues(model, skin.inverseBindMatrices, 16);
+  for (std::size_t k = 0; k < joints; ++k) {
+    const int node = skin.joints[k];
+    if (node < 0 || node >= int(rig_index.size()) || rig_index[std::size_t(node)] < 0) continue;
+    const int joint = rig_index[std::size_t(node)];
+    joint_of[k] = joint;
+    Eigen::Affine3d rest = Eigen::Affine3d::Identity();
+    rest.linear() = world[std::size_t(joint)].q.toRotationMatrix();
+    rest.translation() = world[std::size_t(joint)].t;
+    Eigen::Affine3d bind = Eigen::Affine3d::Identity();
+    if (inverse_binds && inverse_binds->size() >= 16 * (k + 1)) {
+      Eigen::Matrix4d m;
+      for (int e = 0; e < 16; ++e) m(e % 4, e / 4) = (*inverse_binds)[16 * k + std::size_t(e)];  // column-major
+      if (!m.allFinite() || std::abs(m.topLeftCorner<3, 3>().determinant()) < 1e-12) continue;
+      bind = Eigen::Affine3d(m.inverse());
+      Eigen::JacobiSVD<Eigen::Matrix3d> svd(bind.linear(), Eigen::ComputeFullU | Eigen::ComputeFullV);
+      Eigen::Matrix3d r = svd.matrixU() * svd.matrixV().transpose();
+      if (r.determinant() < 0) r = -r;
+      bind.linear() = r;
+    }
+    bind_to_rest[k] = rest * bind.inverse();
+  }
+  constexpr std::size_t kMaxVertices = 1000000;
+  for (const tinygltf::Node& node : model.nodes) {
+    if (node.mesh < 0 || node.mesh >= int(model.meshes.size()) || node.skin != 0) continue;
+    const tinygltf::Mesh& mesh = model.meshes[std::size_t(node.mesh)];
+    ExportMesh out;
+    out.name = node.name.empty() ? mesh.name : node.name;
+    for (const tinygltf::Primitive& primitive : mesh.primitives) {
+      if (primitive.mode != TINYGLTF_MODE_TRIANGLES && primitive.mode != -1) continue;
+      auto attribute = [&](const char* name, int components) -> std::optional<std::vector<double>> {
+        auto it = primitive.attributes.find(name);
+        return it == primitive.attributes.end() ? std::nullopt : AccessorValues(model, it->second, components);
+      };
+      const auto positions = attribute("POSITION", 3), joint_ids = attribute("JOINTS_0", 4), weights = attribute("WEIGHTS_0", 4);
+      if (!positions || !joint_ids || !weights) continue;
+      const std::size_t count = positions->size() / 3;
+      if (count > kMaxVertices || joint_ids->size() != 4 * count || weights->size() != 4 * count ||
+          out.positions.size() + count > kMaxVertices) {
+        continue;
+      }
+      std::vector<double> indices;
+      if (primitive.indices >= 0) {
+        auto read = AccessorValues(model, primitive.indices, 1);
+        if (!read) continue;
+        indices = std::move(*read);
+      } else {
+        for (std::size_t i = 0; i < count; ++i) indices.push_back(double(i));
+      }
+      const int first = int(out.positions.size());
+      for (std::size_t v = 0; v < count; ++v) {
+        const Vec3 p((*positions)[3 * v], (*positions)[3 * v + 1], (*positions)[3 * v + 2]);
+        Vec3 rest = Vec3::Zero();
+        double sum = 0.0;
+        std::vector<VertexWeight> list;
+        for (int c = 0; c < 4; ++c) {
+          const double w = (*weights)[4 * v + std::size_t(c)];
+          const std::size_t k = std::size_t((*joint_ids)[4 * v + std::size_t(c)]);
+          if (!(w > 0.0) || !std::isfinite(w) || k >= joints || joint_of[k] < 0) continue;
+          sum += w;
+          rest += w * (bind_to_rest[k] * p);
+          auto it = std::find_if(list.begin(), list.end(), [&](const VertexWeight& x) { return x.joint == joint_of[k]; });
+          if (it == list.end()) {
+            list.push_back({joint_of[k], w});
+          } else {
+            it->weight += w;
+          }
+        }
+        if (!(sum > 0.0) || !rest.allFinite() || !p.allFinite()) {
+          out.positions.push_back(p.allFinite() ? p : Vec3::Zero());
+          out.weights.push_back({VertexWeight{0, 1.0}});
+          continue;
+        }
+        for (VertexWeight& w : list) w.weight /= sum;
+        out.positions.push_back(rest / sum);
+        out.weights.push_back(std::move(list));
+      }
+      for (std::size_t t = 0; t + 2 < indices.size(); t += 3) {
+        std::array<int, 3> tri{};
+        bool ok = true;
+        for (int c = 0; c < 3; ++c) {
+          const double i = indices[t + std::size_t(c)];
+          ok = ok && i >= 0 && i < double(count);
+          tri[std::size_t(c)] = ok ? first + int(i) : 0;
+        }
+        if (ok) out.triangles.push_back(tri);
+      }
+    }
+    if (!out.positions.empty() && !out.triangles.empty()) character->meshes.push_back(std::move(out));
+  }
+}
+
 }  // namespace
 
 // --- the public functions -----------------------------------------------------------------
@@ -1044,6 +1191,7 @@ Expected<GltfCharacter> ReadGltfCharacter(std::string_view bytes, const std::str
   // an end site is a tip
   for (std::size_t i = 0; i < order.size(); ++i)
     if (joint_children[i] > 0) character.rig.joints[i].end_site = false;
+  ReadSkinnedMeshes(model, rig_index, world, &character);
   return character;
 }
 

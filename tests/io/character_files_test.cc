@@ -57,11 +57,12 @@ TEST(CharacterFiles, EverySampleLoadsWithItsSkeletonOnly) {
     EXPECT_NEAR(c->skeleton.stature, 1.681, 0.005) << name;
     EXPECT_NEAR(c->floor_height, 0.02, 1e-4) << name;
     const std::string ext = std::string(name).substr(7);
-    // FBX and Collada: the skinned body, 22 boxes of 8 vertices at the rig's rest pose, Y up
-    ASSERT_EQ(c->meshes.size(), ext == "fbx" || ext == "dae" ? 1u : 0u) << name;
+    // FBX, Collada and glTF: the skinned body, 22 boxes of 8 vertices (the glTF's split per face,
+    // 24) at the rig's rest pose, Y up
+    ASSERT_EQ(c->meshes.size(), ext == "fbx" || ext == "dae" || ext == "glb" ? 1u : 0u) << name;
     for (const ExportMesh& mesh : c->meshes) {
       EXPECT_EQ(mesh.name, "Body");
-      EXPECT_EQ(mesh.positions.size(), 176u) << name;
+      EXPECT_EQ(mesh.positions.size(), ext == "glb" ? 528u : 176u) << name;
       EXPECT_EQ(mesh.triangles.size(), 22u * 12u) << name;
       Bounds b;
       int shared = 0;
@@ -73,7 +74,7 @@ TEST(CharacterFiles, EverySampleLoadsWithItsSkeletonOnly) {
         shared += mesh.weights[v].size() == 2;
       }
       // the 4 upper-end vertices of the 18 boxes whose bone hangs under another (not the hips)
-      EXPECT_EQ(shared, 18 * 4) << name;
+      EXPECT_EQ(shared, 18 * 4 * (ext == "glb" ? 3 : 1)) << name;
       // Blender's Z-up (x, y, z) is (x, z, -y) here: the head's box reaches 1.70 m, the sloping
       // foot's box 0.0163 m below the floor
       EXPECT_NEAR(b.hi.y(), 1.70, 1e-4) << name;
@@ -157,7 +158,7 @@ TEST(CharacterFiles, ZUpAndArmatureRigsComeBackUprightWithTheirMeshInEveryFormat
       if (c->format != CharacterFormat::kGltf) {
         EXPECT_FALSE(file.nodes.count("Armature")) << what;
       }
-      // the character's own mesh (a glTF character's is its file's, kept by the glTF only)
+      // the character's own mesh
       std::size_t bones = 0, weights = 0, vertices = 0;
       std::set<std::string> bone_names;
       for (unsigned m = 0; m < file.scene->mNumMeshes; ++m) {
@@ -170,7 +171,7 @@ TEST(CharacterFiles, ZUpAndArmatureRigsComeBackUprightWithTheirMeshInEveryFormat
         }
       }
       EXPECT_FALSE(bone_names.count("Armature") || bone_names.count("Body")) << what;
-      if (has_mesh || (c->format == CharacterFormat::kGltf && format == ClipFormat::kGlb)) {
+      if (has_mesh) {
         EXPECT_GE(vertices, 176u) << what;
         EXPECT_GE(bones, 20u) << what;
         EXPECT_GT(weights, vertices) << what;  // vertices shared by two bones

@@ -34,6 +34,9 @@ Expected<std::string> ExportToGltf(const Export& ex, const GltfWriteOptions& opt
 struct GltfCharacter {
   Rig rig;                  // the joints of the first skin (or the node tree), rest transforms in the world frame
   std::vector<int> nodes;   // glTF node index of each rig joint (nodes[i] is rig joint i)
+  // the meshes skinned with the first skin, at the rig's rest pose, weights on the rig's joints
+  // (for writing the character in other formats; its own glTF keeps them as they are)
+  std::vector<ExportMesh> meshes;
 };
 
 // Reads the skeleton of a .gltf or .glb file's bytes. The joints are the first skin's (without a
