@@ -8,7 +8,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev nlohmann-json3-dev libfmt-dev libcli11-dev
   libgtest-dev libbenchmark-dev
-  libassimp-dev libtinygltf-dev libpugixml-dev libcairo2-dev libcpp-httplib-dev chromium
+  libassimp-dev libtinygltf-dev libpugixml-dev libcairo2-dev libcpp-httplib-dev libssl-dev chromium
   clang libclang-rt-14-dev
 )
 if [ "${1:-}" = "--with-blender" ]; then
