@@ -2,6 +2,8 @@
 
 #include "imhap/view/server.h"
 
+#include "imhap/io/limits.h"
+
 #include <algorithm>
 #include <cctype>
 #include <atomic>
@@ -408,31 +410,11 @@ std::string NumberText(double v) {
   return std::string(buf, end);
 }
 
-// the deepest nesting of arrays and objects in a JSON text (strings skipped), without parsing it
-int NestingDepth(std::string_view text) {
-  int depth = 0, deepest = 0;
-  bool in_string = false, escaped = false;
-  for (char c : text) {
-    if (in_string) {
-      if (escaped) escaped = false;
-      else if (c == '\\') escaped = true;
-      else if (c == '"') in_string = false;
-    } else if (c == '"') {
-      in_string = true;
-    } else if (c == '[' || c == '{') {
-      deepest = std::max(deepest, ++depth);
-    } else if (c == ']' || c == '}') {
-      --depth;
-    }
-  }
-  return deepest;
-}
-constexpr int kMaxNesting = 64;
 
 Result<Json> ParseBody(const std::string& body) {
-  if (NestingDepth(body) > kMaxNesting) {
-    return Failure{400, "the request body nests arrays and objects deeper than " + std::to_string(kMaxNesting), ""};
-  }
+  // nesting, members and values bounded before the parser sees the text (the parser recurses, and
+  // ordered_json's member lookups are linear)
+  if (Status limits = CheckJsonLimits(body, "the request body"); !limits) return Failure{400, limits.error().message, ""};
   Json j = Json::parse(body, nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded()) {
     // find where: parse again with exceptions for the message (byte position)

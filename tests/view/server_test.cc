@@ -393,6 +393,14 @@ TEST_F(ServerTest, HugeAndDeepBodiesAreRejected) {
   auto nested = Post("/api/generate", deep);
   ASSERT_TRUE(nested);
   EXPECT_EQ(nested->status, 400);
+  // an object of 90 000 members (under 1 MB) is refused before ordered_json's linear lookups
+  std::string wide = "{";
+  for (int i = 0; i < 90000; ++i) wide += (i ? ",\"k" : "\"k") + std::to_string(i) + "\":0";
+  wide += "}";
+  auto members = Post("/api/generate", wide);
+  ASSERT_TRUE(members);
+  EXPECT_EQ(members->status, 400);
+  EXPECT_NE(members->body.find("members"), std::string::npos) << members->body;
   // and in process
   WebApp app(ServeOptions{});
   WebRequest r;
