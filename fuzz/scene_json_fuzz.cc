@@ -1,6 +1,6 @@
 // libFuzzer target: SceneFromJson and, for scenes it accepts, SceneToJson read back again, which
 // must succeed and give a scene of the same shape (a writer that rounds a value out of its range
-// or writes a key the reader refuses aborts here); small scenes are then planned on the default
+// or writes a key the reader refuses aborts here); small scenes (12 obstacles) are then planned on the default
 // body at 20 fps, so that odd geometry reaches the planner.
 #include <cstddef>
 #include <cstdint>
@@ -11,6 +11,10 @@
 
 #include "imhap/io/scene_json.h"
 #include "imhap/plan/planner.h"
+
+// scenes with up to this many obstacles are planned (a walled-in goal is the planner's worst case:
+// fuzz/corpus/scene_json/hostile-walled-in-small.json has 12 boxes round it)
+constexpr std::size_t kMaxPlannedObstacles = 12;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
@@ -32,9 +36,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::fprintf(stderr, "SceneToJson then SceneFromJson changed the scene's shape:\n%s", written.c_str());
     std::abort();
   }
-  // small scenes, within 20 m of the origin, are planned (the plan may fail, but must not crash)
+  // small scenes (at most kMaxPlannedObstacles obstacles), within 20 m of the origin, are planned
+  // (the plan may fail, but must not crash)
   const auto near = [](const imhap::Vec2& p) { return p.cwiseAbs().maxCoeff() <= 20.0; };
-  bool small = scene->obstacles.size() <= 6 && scene->chairs.size() <= 3 && scene->waypoints.size() <= 3 &&
+  bool small = scene->obstacles.size() <= kMaxPlannedObstacles && scene->chairs.size() <= 3 && scene->waypoints.size() <= 3 &&
                near(scene->start.position) && near(scene->goal.position) && scene->inline_body == std::nullopt &&
                scene->body == "adult-male";
   for (const imhap::Vec2& w : scene->waypoints) small = small && near(w);
