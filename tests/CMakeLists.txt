@@ -36,6 +36,7 @@ foreach(format gltf fbx fbx_read collada x3d)
   include(${CMAKE_CURRENT_SOURCE_DIR}/${format}.cmake)
 endforeach()
 
+include(${CMAKE_CURRENT_SOURCE_DIR}/gait.cmake)
 imhap_test(cli_tests cli/cli_test.cc)
 target_compile_definitions(cli_tests PRIVATE IMHAP_CLI="$<TARGET_FILE:imhap>"
                                              IMHAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

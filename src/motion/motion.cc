@@ -23,7 +23,7 @@ Expected<Clip> Squat(const Skeleton& s, std::span<const double> v, const Generat
   return GenerateSquat(s, SquatParams::FromValues(v), o);
 }
 Expected<Clip> Walk(const Skeleton& s, std::span<const double> v, const GenerateOptions& o) {
-  return GenerateWalk(s, WalkParams::FromValues(v), o);
+  return GenerateWalkFromValues(s, v, o);
 }
 Expected<Clip> CrouchWalk(const Skeleton& s, std::span<const double> v, const GenerateOptions& o) {
   return GenerateCrouchWalk(s, CrouchWalkParams::FromValues(v), o);
@@ -56,10 +56,12 @@ const MotionInfo kMotions[] = {
     {"rise", "rise from a squat: squat reversed frame for frame",
      "squat's keyframes in reverse order: K2 squatting, K1 standing", SquatParams::Specs(), &Rise,
      Posture::kSquatting, Posture::kStanding, kSquatState},
-    {"walk", "walk a number of steps along the heading, from standing to standing (paper 4.3)",
-     "per step K1 swing heel at step_height, stance leg at forward_angle; K2 heel strike, the legs an "
-     "isosceles triangle on the heel prints with base step_length; K3 toe off, front leg at backward_angle",
-     WalkParams::Specs(), &Walk, Posture::kStanding, Posture::kStanding, {}},
+    {"walk", "walk a number of steps along the heading, from standing to standing (natural gait; style=paper: paper 4.3)",
+     "natural: gait events per foot as keyframes over the cycle, HS heel strike, HO heel off, TO toe off (phases "
+     "LR loading response, MSt mid-stance, TSt terminal stance); paper: per step K1 swing heel at step_height, stance "
+     "leg at forward_angle; K2 heel strike, the legs an isosceles triangle on the heel prints with base step_length; "
+     "K3 toe off, front leg at backward_angle",
+     WalkSpecs(), &Walk, Posture::kStanding, Posture::kStanding, {}},
     {"crouch-walk", "walk crouched at a squat's depth, from the squat to the squat (paper 4.4)",
      "one keyframe per step: the feet step_length apart, the hips at hip_height over their midpoint "
      "(the squat's offset); hips and swinging foot on cubic Bezier curves",

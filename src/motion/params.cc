@@ -46,7 +46,8 @@ std::string FormatParamValue(const ParamSpec& spec, double value) {
       return i < spec.choices.size() ? std::string(spec.choices[i]) : "?";
     }
     default:
-      return FormatNumber(value);
+      // NaN: a default derived from the body (and other parameters) when left out
+      return std::isnan(value) ? "auto" : FormatNumber(value);
   }
 }
 

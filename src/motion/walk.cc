@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "gait.h"
+#include "natural_walk.h"
 #include "imhap/core/curves.h"
 #include "imhap/core/format.h"
 #include "imhap/core/leg_ik.h"
@@ -659,5 +661,128 @@ Expected<Clip> Generate(const Skeleton& skeleton, const WalkParams& p, const Gen
 }
 
 }  // namespace
+
+// --- the motion table's walk: both styles -----------------------------------------------------
+namespace {
+
+constexpr std::string_view kStyles[] = {"natural", "paper"};
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// the paper's parameters first (in WalkParams order), then style and speed; "auto" = NaN
+constexpr ParamSpec kWalkSpecs[] = {
+    {"steps", ParamKind::kInteger, "", 4, 1, 200, "steps forward (heel strikes); a closing step then brings the feet together"},
+    {"step_length", ParamKind::kNumber, "m", kNaN, 0.05, 1.5,
+     "heel print to the other foot's heel print, the walk's mean (it ends steps x step_length ahead); auto: natural from "
+     "stature and speed (0.415 x stature at the comfortable speed), paper 0.65"},
+    {"step_height", ParamKind::kNumber, "m", kNaN, 0.005, 0.5,
+     "natural: least toe clearance in mid-swing (auto 1.6 cm for a 0.9 m leg); paper: swing heel above standing at K1 (auto 0.08)"},
+    {"forward_angle", ParamKind::kNumber, "deg", kNaN, 0.0, 45.0, "paper only: stance leg ahead of the vertical at K1 (auto 8)"},
+    {"backward_angle", ParamKind::kNumber, "deg", kNaN, 0.0, 45.0, "paper only: front leg behind the vertical at K3 (auto 12)"},
+    {"cadence", ParamKind::kNumber, "steps/min", kNaN, 20.0, 200.0,
+     "steps per minute; auto: natural speed / step length, paper 110"},
+    {"double_support", ParamKind::kNumber, "", kNaN, 0.05, 0.6,
+     "paper only: fraction of each step's time with both feet down (auto 0.2; natural: from the speed)"},
+    {"lead", ParamKind::kChoice, "", 0.0, 0.0, 1.0, "the foot that steps first", kFeet},
+    {"arm_swing", ParamKind::kNumber, "deg", kNaN, 0.0, 45.0,
+     "counter-swing of the arms, amplitude at the shoulder; auto: natural 15 (grows with speed), paper 0"},
+    {"pelvic_rotation", ParamKind::kNumber, "deg", kNaN, 0.0, 15.0,
+     "pelvis yaw toward the swing leg, amplitude; auto: natural 4.5, paper 0"},
+    {"pelvic_list", ParamKind::kNumber, "deg", kNaN, 0.0, 10.0,
+     "pelvis roll, the swing side dropping, amplitude; auto: natural 3.5, paper 0"},
+    {"lateral_sway", ParamKind::kNumber, "m", kNaN, 0.0, 0.08,
+     "pelvis sideways toward the stance foot, amplitude; auto: natural so that the ZMP sits over the stance foot, paper 0"},
+    {"style", ParamKind::kChoice, "", 0.0, 0.0, 1.0,
+     "natural: human gait (heel rocker, knee flexion in loading response, push-off, secondary motion); paper: the "
+     "paper's compass gait, exactly", kStyles},
+    {"speed", ParamKind::kNumber, "m/s", kNaN, 0.3, 2.5,
+     "natural only: walking speed; auto: comfortable speed for the body's leg length (1.36 m/s for a 0.9 m leg)"},
+};
+constexpr int kStyleIndex = 12, kSpeedIndex = 13;
+
+}  // namespace
+
+std::span<const ParamSpec> WalkSpecs() { return kWalkSpecs; }
+
+Expected<Clip> GenerateNaturalWalk(const Skeleton& skeleton, const NaturalWalkParams& p, const GenerateOptions& options) {
+  if (p.steps < 1 || p.steps > 200) {
+    return MakeError(ErrorCode::kOutOfRange, "walk: steps = " + std::to_string(p.steps) + " is outside [1, 200]");
+  }
+  if (Status limbs = detail::CheckSymmetricLimbs(skeleton, "walk"); !limbs) return limbs.error();
+  detail::NaturalWalkInput in;
+  in.steps = p.steps;
+  in.lead = p.lead;
+  in.speed = p.speed;
+  in.cadence = p.cadence;
+  in.step_length = p.step_length;
+  in.step_height = p.step_height;
+  in.arm_swing = p.arm_swing;
+  in.pelvic_rotation = p.pelvic_rotation;
+  in.pelvic_list = p.pelvic_list;
+  in.lateral_sway = p.lateral_sway;
+  auto plan = detail::PlanNaturalWalk(skeleton, in);
+  if (!plan) return plan.error();
+  std::vector<double> values(std::size(kWalkSpecs), kNaN);
+  values[0] = plan->steps;
+  values[1] = plan->step_length;
+  values[2] = plan->step_height;
+  values[5] = plan->cadence;
+  values[7] = plan->lead;
+  values[8] = plan->arm_swing;
+  values[9] = plan->pelvic_rotation;
+  values[10] = plan->pelvic_list;
+  values[11] = plan->lateral_sway;
+  values[kStyleIndex] = 0.0;
+  values[kSpeedIndex] = plan->speed;
+  std::vector<RecordedParameter> recorded;
+  for (int i : {0, kStyleIndex, kSpeedIndex, 5, 1, 2, 7, 8, 9, 10, 11}) {
+    const ParamSpec& spec = kWalkSpecs[i];
+    recorded.push_back({std::string(spec.name), values[i], std::string(spec.unit),
+                        spec.kind == ParamKind::kChoice ? FormatParamValue(spec, values[i]) : ""});
+  }
+  return detail::GenerateNaturalWalk(skeleton, *plan, std::move(recorded), options);
+}
+
+Expected<Clip> GenerateWalkFromValues(const Skeleton& skeleton, std::span<const double> v, const GenerateOptions& options) {
+  const bool paper = v[kStyleIndex] == 1.0;
+  // the values given must be inside their ranges (auto ones are NaN)
+  for (std::size_t i = 0; i < std::size(kWalkSpecs) && i < v.size(); ++i) {
+    if (std::isnan(v[i])) continue;
+    const double one[] = {v[i]};
+    if (Status s = CheckRanges("walk", std::span<const ParamSpec>(&kWalkSpecs[i], 1), one); !s) return s.error();
+  }
+  auto refuse = [&](int i, std::string_view style, std::string_view other) {
+    return MakeError(ErrorCode::kInvalidArgument, "walk: " + std::string(kWalkSpecs[i].name) + " = " + FormatNumber(v[i]) +
+                                                      " applies only to style=" + std::string(other) + ", not to style=" +
+                                                      std::string(style) + " (set style=" + std::string(other) +
+                                                      " or leave " + std::string(kWalkSpecs[i].name) + " out)");
+  };
+  if (paper) {
+    if (!std::isnan(v[kSpeedIndex])) return refuse(kSpeedIndex, "paper", "natural");
+    std::vector<double> values(v.begin(), v.begin() + kStyleIndex);
+    for (int i = 0; i < kStyleIndex; ++i) {
+      if (std::isnan(values[i])) values[i] = kSpecs[i].default_value;
+    }
+    auto clip = GenerateWalk(skeleton, WalkParams::FromValues(values), options);
+    if (clip && !clip->motions.empty()) {
+      clip->motions.front().parameters.push_back({"style", 1.0, "", "paper"});
+    }
+    return clip;
+  }
+  for (int i : {3, 4, 6}) {
+    if (!std::isnan(v[i])) return refuse(i, "natural", "paper");
+  }
+  NaturalWalkParams p;
+  p.steps = int(v[0]);
+  p.step_length = v[1];
+  p.step_height = v[2];
+  p.cadence = v[5];
+  p.lead = int(v[7]);
+  p.arm_swing = v[8];
+  p.pelvic_rotation = v[9];
+  p.pelvic_list = v[10];
+  p.lateral_sway = v[11];
+  p.speed = v[kSpeedIndex];
+  return GenerateNaturalWalk(skeleton, p, options);
+}
 
 }  // namespace imhap

@@ -24,8 +24,13 @@
 //
 // Beyond the paper, each off by default: counter-swinging arms (arm_swing), pelvic rotation and
 // list, lateral sway of the pelvis over the stance foot.
+//
+// That is the walk's `style=paper`. The motion table's walk defaults to `style=natural`
+// (NaturalWalkParams below, src/motion/natural_walk.cc): human gait from the biomechanics of
+// walking, its defaults derived from the body and the speed.
 #pragma once
 
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -57,6 +62,32 @@ double WalkLegLength(const Skeleton& skeleton);
 // Angle (rad) of the heel-to-hip line from the vertical when standing.
 double WalkStandingAngle(const Skeleton& skeleton);
 
+// The paper's walk (style=paper).
 Expected<Clip> GenerateWalk(const Skeleton& skeleton, const WalkParams& params, const GenerateOptions& options);
+
+// The natural walk (style=natural). NaN (kAuto) = derived: speed from the leg length (Froude
+// similarity, 1.36 m/s for a 0.9 m leg), step length from stature and speed (0.415 x stature at
+// the comfortable speed, growing with its square root), cadence = speed / step; give speed, or
+// cadence and step_length, or speed and one of them. step_length is the mean step: the walk ends
+// steps * step_length forward, its first and last steps shorter than the steady ones.
+inline constexpr double kAuto = std::numeric_limits<double>::quiet_NaN();
+struct NaturalWalkParams {
+  int steps = 4;
+  int lead = 0;                   // 0 left foot first, 1 right
+  double speed = kAuto;           // m/s
+  double cadence = kAuto;         // steps per minute
+  double step_length = kAuto;     // m, mean heel print to heel print
+  double step_height = kAuto;     // m, least toe clearance in mid-swing
+  double arm_swing = kAuto;       // deg, shoulder swing amplitude
+  double pelvic_rotation = kAuto; // deg, amplitude
+  double pelvic_list = kAuto;     // deg, amplitude
+  double lateral_sway = kAuto;    // m, amplitude
+};
+Expected<Clip> GenerateNaturalWalk(const Skeleton& skeleton, const NaturalWalkParams& params, const GenerateOptions& options);
+
+// The motion table's walk: its parameter specs (both styles; "auto" defaults are NaN) and the
+// generator from values in that order. A parameter of one style set with the other is refused.
+std::span<const ParamSpec> WalkSpecs();
+Expected<Clip> GenerateWalkFromValues(const Skeleton& skeleton, std::span<const double> values, const GenerateOptions& options);
 
 }  // namespace imhap
