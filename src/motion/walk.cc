@@ -691,7 +691,7 @@ constexpr ParamSpec kWalkSpecs[] = {
      "pelvis roll, the swing side dropping, amplitude; auto: natural 3.5, paper 0"},
     {"lateral_sway", ParamKind::kNumber, "m", kNaN, 0.0, 0.08,
      "pelvis sideways toward the stance foot, amplitude; auto: natural so that the ZMP sits over the stance foot, paper 0"},
-    {"style", ParamKind::kChoice, "", 0.0, 0.0, 1.0,
+    {"style", ParamKind::kChoice, "", 1.0, 0.0, 1.0,
      "natural: human gait (heel rocker, knee flexion in loading response, push-off, secondary motion); paper: the "
      "paper's compass gait, exactly", kStyles},
     {"speed", ParamKind::kNumber, "m/s", kNaN, 0.3, 2.5,

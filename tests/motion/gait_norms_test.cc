@@ -99,7 +99,7 @@ TEST(GaitNorms, DefaultWalkMatchesWinter) {
   for (const Case& body : Bodies()) {
     for (double fps : {60.0, 240.0}) {
       const std::string label = body.label + " @" + std::to_string(int(fps));
-      const std::vector<ParamSetting> settings = {{"steps", "8"}};
+      const std::vector<ParamSetting> settings = {{"steps", "8"}, {"style", "natural"}};
       auto clip = GenerateMotion("walk", body.skeleton, settings, GenerateOptions{fps});
       ASSERT_TRUE(clip.has_value()) << label << ": " << clip.error().message;
       const StrideAnalysis a = Middle(*clip);

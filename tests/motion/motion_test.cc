@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "fixture.h"
 #include "imhap/motion/crouch_walk.h"
 #include "imhap/motion/squat.h"
@@ -20,6 +22,7 @@ TEST(Motions, EveryMotionIsListedWithItsParameters) {
     EXPECT_FALSE(m.params.empty()) << m.name;
     for (const ParamSpec& p : m.params) {
       EXPECT_FALSE(p.description.empty()) << m.name << "." << p.name;
+      if (std::isnan(p.default_value)) continue;  // "auto": derived from the body and the other values
       EXPECT_LE(p.min_value, p.default_value) << m.name << "." << p.name;
       EXPECT_LE(p.default_value, p.max_value) << m.name << "." << p.name;
     }
