@@ -712,6 +712,7 @@ Expected<Clip> Walker::Frames(const GenerateOptions& options, std::vector<Record
   clip.frames.reserve(total + 1);
   MotionRecord record;
   record.motion = "walk";
+  record.dynamic = true;  // a walk is dynamically balanced: imhap check holds its ZMP to the support
   record.parameters = std::move(recorded);
   record.phases = {"start", "LR", "MSt", "TSt", "stop"};
   record.first_frame = 0;
