@@ -833,8 +833,11 @@ Expected<NaturalWalkPlan> PlanNaturalWalk(const Skeleton& skeleton, const Natura
     steady = in.step_length * steady_per_mean;
     v = steady * in.cadence / 60.0;
   } else if (has_step) {
+    // speed grows with the square of the step (step = k sqrt(speed)), but people taking short
+    // steps keep most of their cadence: at least 0.85 of the comfortable one
     steady = in.step_length * steady_per_mean;
-    v = (steady / k) * (steady / k);
+    const double comfortable_cadence = 60.0 * std::sqrt(comfort) / k;
+    v = std::max((steady / k) * (steady / k), steady * 0.85 * comfortable_cadence / 60.0);
   } else if (has_cadence) {
     steady = k * k * in.cadence / 60.0;
     v = steady * in.cadence / 60.0;
@@ -847,16 +850,16 @@ Expected<NaturalWalkPlan> PlanNaturalWalk(const Skeleton& skeleton, const Natura
   p.step_length = steady / steady_per_mean;
   p.cadence = 60.0 * v / steady;
   const double froude_speed = v / std::sqrt(kG * leg);
-  if (froude_speed > 0.8 || froude_speed < 0.15) {
+  if (froude_speed > 0.8 || froude_speed < 0.1) {
     return MakeError(ErrorCode::kOutOfRange,
                      "walk: speed " + FormatFixed(v, 2) + " m/s is outside what this body walks (legs of " + FormatFixed(leg, 2) +
-                         " m walk between " + FormatFixed(0.15 * std::sqrt(kG * leg), 2) + " and " +
+                         " m walk between " + FormatFixed(0.1 * std::sqrt(kG * leg), 2) + " and " +
                          FormatFixed(0.8 * std::sqrt(kG * leg), 2) + " m/s: beyond, people run)");
   }
-  if (steady > 0.62 * stature || steady < 0.18 * stature) {
+  if (steady > 0.62 * stature || steady < 0.1 * stature) {
     return MakeError(ErrorCode::kOutOfRange,
                      "walk: a steady step of " + FormatFixed(steady, 3) + " m is outside what a body of stature " +
-                         FormatFixed(stature, 2) + " m walks naturally ([" + FormatFixed(0.18 * stature, 2) + ", " +
+                         FormatFixed(stature, 2) + " m walks naturally ([" + FormatFixed(0.1 * stature, 2) + ", " +
                          FormatFixed(0.62 * stature, 2) + "] m; step_length " + FormatFixed(p.step_length, 3) + " m)");
   }
   if (p.cadence < 50.0 || p.cadence > 180.0) {

@@ -207,6 +207,17 @@ struct Settings {
   }
 };
 
+// the walk's style as set, else the table's default
+bool WalkIsPaper(const Settings& walk) {
+  for (auto it = walk.values.rbegin(); it != walk.values.rend(); ++it) {
+    if (it->name == "style") return it->value == "paper";
+  }
+  for (const ParamSpec& spec : WalkSpecs()) {
+    if (spec.name == "style") return FormatParamValue(spec, spec.default_value) == "paper";
+  }
+  return true;
+}
+
 // where a crouch needs to be, along one straight stretch
 struct Crouch {
   double from = 0.0, to = 0.0;  // m along the stretch: where the squat ends and the rise starts
@@ -788,11 +799,14 @@ Status Planner::AddWalk(SequenceBuilder* builder, double length, const std::stri
     const double half = RadiansToDegrees(std::asin(std::min(1.0, s / (2.0 * leg))));
     const double forward = walk.Number("forward_angle").value_or(8.0);
     const double backward = walk.Number("backward_angle").value_or(12.0);
-    if (forward >= half - 0.5 && !walk.Has("forward_angle")) {
-      settings.push_back({"forward_angle", FormatExact(standing + 0.5 * (half - standing))});
+    // (the paper's gait only: the natural walk scales its own curves to the step)
+    if (WalkIsPaper(walk)) {
+      if (forward >= half - 0.5 && !walk.Has("forward_angle")) {
+        settings.push_back({"forward_angle", FormatExact(standing + 0.5 * (half - standing))});
+      }
+      if (backward >= half - 0.5 && !walk.Has("backward_angle")) settings.push_back({"backward_angle", FormatExact(0.75 * half)});
+      if (s < 0.4 && !walk.Has("step_height")) settings.push_back({"step_height", FormatExact(std::max(0.02, 0.2 * s))});
     }
-    if (backward >= half - 0.5 && !walk.Has("backward_angle")) settings.push_back({"backward_angle", FormatExact(0.75 * half)});
-    if (s < 0.4 && !walk.Has("step_height")) settings.push_back({"step_height", FormatExact(std::max(0.02, 0.2 * s))});
     const Status added =
         AddMotion(builder, "walk", settings, why + "; " + Steps(n) + " of " + FormatFixed(s, 3) + " m fit " + Metres(length));
     if (added) return {};

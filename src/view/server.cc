@@ -725,7 +725,11 @@ std::string MotionsSchemaJson(int indent) {
       } else if (p.kind == ParamKind::kBoolean) {
         jp["default"] = p.default_value != 0.0;
       } else {
-        jp["default"] = p.default_value;
+        if (std::isnan(p.default_value)) {
+          jp["default"] = nullptr;  // auto: from the body (the description says how)
+        } else {
+          jp["default"] = p.default_value;
+        }
         jp["min"] = p.min_value;
         jp["max"] = p.max_value;
       }

@@ -128,7 +128,12 @@ TEST_F(ServerTest, MotionsAreTheLibrarySchema) {
       if (m.params[p].kind == ParamKind::kNumber || m.params[p].kind == ParamKind::kInteger) {
         EXPECT_EQ(jp["min"].get<double>(), m.params[p].min_value);
         EXPECT_EQ(jp["max"].get<double>(), m.params[p].max_value);
-        EXPECT_EQ(jp["default"].get<double>(), m.params[p].default_value);
+        if (std::isnan(m.params[p].default_value)) {
+          EXPECT_TRUE(jp["default"].is_null()) << m.name << "." << m.params[p].name;  // auto: from the body
+          EXPECT_NE(std::string(m.params[p].description).find("auto"), std::string::npos) << m.params[p].name;
+        } else {
+          EXPECT_EQ(jp["default"].get<double>(), m.params[p].default_value);
+        }
       }
     }
   }

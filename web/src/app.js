@@ -225,13 +225,16 @@ function renderParameters() {
       slider.min = String(spec.min);
       slider.max = String(spec.max);
       slider.step = String(stepOf(spec, spec.min, spec.max));
-      slider.value = String(current);
+      // a null default is "auto: from the body": the slider rests mid-range, the box shows auto
+      const auto = current === null || current === undefined;
+      slider.value = String(auto ? (spec.min + spec.max) / 2 : current);
       slider.name = spec.name;
       slider.setAttribute('aria-label', `${spec.name} slider`);
       const number = document.createElement('input');
       number.type = 'number';
       number.step = 'any';
-      number.value = String(current);
+      number.value = auto ? '' : String(current);
+      if (spec.default === null) number.placeholder = 'auto';
       number.name = spec.name;
       number.setAttribute('aria-label', spec.name);
       const unit = document.createElement('span');
@@ -244,6 +247,11 @@ function renderParameters() {
       // typed values go to the server as typed, so that the library judges them
       number.onchange = () => {
         const text = number.value.trim();
+        if (text === '' && spec.default === null) {
+          delete step.parameters[spec.name];
+          regenerate();
+          return;
+        }
         if (text === '') return;
         const v = Number(text);
         if (Number.isFinite(v)) slider.value = String(v);
