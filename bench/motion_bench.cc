@@ -2,6 +2,8 @@
 // and the cost of the kinematic building blocks. See bench/README.md.
 #include <benchmark/benchmark.h>
 
+#include <string>
+
 #include "imhap/core/body.h"
 #include "imhap/core/kinematics.h"
 #include "imhap/io/bvh.h"
@@ -88,6 +90,27 @@ void MeasureSequence(benchmark::State& state, const std::vector<SequenceStep>& s
 }
 
 // stand-up, squat, rise, sit-down as one sequence (four solves, 421 frames, joins)
+// the cost of one walking step (issue 14: a natural step under 20 us): a walk of `steps` steps at
+// 60 fps, the time divided by its steps, both styles in the same run
+void BM_WalkStep(benchmark::State& state, const char* style) {
+  const std::string steps = std::to_string(state.range(0));
+  const std::vector<ParamSetting> settings = {{"style", style}, {"steps", steps}};
+  std::size_t frames = 0;
+  for (auto _ : state) {
+    auto clip = GenerateMotion("walk", DefaultBody(), settings, GenerateOptions{60.0});
+    if (!clip) state.SkipWithError(clip.error().message.c_str());
+    frames = clip->frames.size();
+    benchmark::DoNotOptimize(clip->frames.back().com);
+  }
+  state.counters["frames"] = double(frames);
+  state.counters["us_per_step"] = benchmark::Counter(double(state.iterations() * state.range(0)) * 1e-6,
+                                                     benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+void BM_NaturalWalkStep(benchmark::State& state) { BM_WalkStep(state, "natural"); }
+void BM_PaperWalkStep(benchmark::State& state) { BM_WalkStep(state, "paper"); }
+BENCHMARK(BM_NaturalWalkStep)->Arg(8)->Arg(40)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PaperWalkStep)->Arg(8)->Arg(40)->Unit(benchmark::kMicrosecond);
+
 void BM_Sequence(benchmark::State& state) {
   std::vector<SequenceStep> steps;
   for (const char* m : {"stand-up", "squat", "rise", "sit-down"}) steps.push_back({m, {}, "bench"});
