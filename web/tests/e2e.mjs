@@ -522,6 +522,11 @@ try {
   child.kill('SIGTERM');
 }
 const passed = results.filter((r) => r.ok).length;
+// the figures against the judged budgets (the assertions above allow --budget-scale times them)
+for (const [name, judged] of [['firstPictures', 1500], ['parameterChange', 150], ['officePlan', 300]]) {
+  const v = timings[name];
+  if (Array.isArray(v) && v.length) console.log(`figure: ${name} median ${median(v).toFixed(0)} ms (judged budget ${judged} ms, test fails past ${judged * scale} ms)`);
+}
 writeFileSync(join(args.artifacts, 'results.json'), JSON.stringify({ timings, results: results.map((r) => ({ name: r.name, ok: r.ok, error: r.error ? String(r.error) : undefined })) }, null, 2));
 console.log(`e2e: ${passed} passed, ${results.length - passed} failed (screenshots in ${args.artifacts})`);
 process.exit(results.length - passed === 0 ? 0 : 1);
