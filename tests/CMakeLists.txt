@@ -24,6 +24,7 @@ find_package(assimp QUIET)
 find_program(IMHAP_BLENDER blender)
 # Node.js and the front-end packages (web/, `npm ci --prefix web`), for the glTF validator
 find_program(IMHAP_NODE node)
+target_compile_definitions(io_tests PRIVATE IMHAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(assimp_FOUND)
   target_compile_definitions(io_tests PRIVATE IMHAP_HAVE_ASSIMP=1)
   target_link_libraries(io_tests PRIVATE assimp::assimp)

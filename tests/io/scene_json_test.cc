@@ -149,8 +149,7 @@ void ExpectRoundTrip(const Scene& scene) {
 }
 
 std::string ExampleScene(const std::string& name) {
-  return (std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "examples" / "scenes" / name)
-      .string();
+  return (std::filesystem::path(IMHAP_SOURCE_DIR) / "examples" / "scenes" / name).string();
 }
 
 TEST(SceneJson, ReadsTheIssueExample) {
