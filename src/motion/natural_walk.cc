@@ -736,19 +736,21 @@ Expected<Clip> Walker::Frames(const GenerateOptions& options, std::vector<Record
     int stance_of[2];
     for (int side = 0; side < 2; ++side) feet[side] = FootAt(side, t, &stance_of[side]);
     Vec3 ankles[2];
-    double drop = 0.0;
+    double drop = 0.0, swing_drop = 0.0;
     for (int side = 0; side < 2; ++side) {
       ankles[side] = Vec3(ankle_x_[side], feet[side].ankle.y(), feet[side].ankle.x());
-      if (stance_of[side] < 0) continue;
       const Vec3 d = root + pelvis * hip_offset_[side] - ankles[side];
       const double flat = d.x() * d.x() + d.z() * d.z();
-      if (flat < reach * reach) drop = std::max(drop, d.y() - std::sqrt(reach * reach - flat) + 1e-9);
+      if (flat >= reach * reach) continue;
+      const double need = d.y() - std::sqrt(reach * reach - flat) + 1e-9;
+      // a swinging leg about to land is reached too (else it snaps straight at the strike)
+      (stance_of[side] < 0 ? swing_drop : drop) = std::max(stance_of[side] < 0 ? swing_drop : drop, need);
     }
     if (drop > 0.02 && failure.empty()) {
       failure = "walk: the pelvis would have to drop " + FormatFixed(1000.0 * drop, 1) + " mm at " + FormatFixed(t, 3) +
                 " s for the legs to reach their planted feet";
     }
-    root.y() -= drop;
+    root.y() -= std::max(drop, std::min(swing_drop, 0.01));
     Pose& pose = frame.pose;
     pose = Pose();
     pose.root_translation = root;
