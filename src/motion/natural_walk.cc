@@ -294,7 +294,10 @@ class Walker {
       }
       const double eps = Rad(2.0);
       const double r = (hi - std::max(0.0, pitch)) / eps;
-      if (r > -30.0) pitch = std::max(0.0, pitch) + eps * (r > 30.0 ? r : std::log1p(std::exp(r)));
+      // (eased in from standing, where the straight leg reaches by itself: the walk starts from
+      // the standing pose exactly)
+      const double ease = S5(t / (0.3 * T_));
+      if (r > -30.0) pitch = std::max(0.0, pitch) + ease * eps * (r > 30.0 ? r : std::log1p(std::exp(r)));
     }
     if (pitch < 0.0) return FootOnHeel(foot_, s.print, pitch);
     if (pitch > 0.0) return FootOnBall(foot_, s.print, pitch);

@@ -15,6 +15,7 @@
 #include "imhap/core/quality.h"
 #include "imhap/io/character.h"
 #include "imhap/motion/motion.h"
+#include "imhap/motion/sequence.h"
 
 namespace imhap {
 namespace {
@@ -170,6 +171,25 @@ TEST(GaitQuality, CheckClipContinuityAndDefaults) {
       }
     }
   }
+}
+
+// the natural walk starts and ends in the standing pose exactly, so it chains with the other
+// motions (the sequence builder refuses joins where a joint jumps)
+TEST(GaitQuality, ChainsInASequence) {
+  const std::vector<SequenceStep> steps = {
+      {"stand-up", {{"chair_height", "0.45"}}, "sequence[0]"},
+      {"walk", {{"style", "natural"}, {"steps", "6"}}, "sequence[1]"},
+      {"turn", {{"angle", "90"}}, "sequence[2]"},
+      {"walk", {{"style", "natural"}, {"steps", "3"}, {"step_length", "0.5"}}, "sequence[3]"},
+      {"squat", {{"hip_height", "0.45"}}, "sequence[4]"},
+  };
+  auto clip = GenerateSequence(test::PresetSkeleton("adult-male"), steps, GenerateOptions{60.0});
+  ASSERT_TRUE(clip.has_value()) << clip.error().message;
+  ASSERT_EQ(clip->motions.size(), 5u);
+  const QualityReport q = CheckClip(*clip);
+  EXPECT_LT(q.max_skate_mm, 1.0);
+  EXPECT_LT(q.max_penetration_mm, 1.0);
+  EXPECT_TRUE(q.rom_violations.empty());
 }
 
 const std::string kWinter = std::string(IMHAP_SOURCE_DIR) + "/tests/data/WinterTableA1.txt";
