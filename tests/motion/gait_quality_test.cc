@@ -15,6 +15,7 @@
 #include "imhap/core/quality.h"
 #include "imhap/io/character.h"
 #include "imhap/motion/motion.h"
+#include "imhap/motion/sequence.h"
 
 namespace imhap {
 namespace {
@@ -129,10 +130,10 @@ TEST(GaitQuality, CheckClipContinuityAndDefaults) {
       const Continuity c = ContinuityOf(*clip);
       if (fps == 240.0) {
         // issue 14: no joint angle changes by more than 8 deg and no site moves more than 2.5 cm
-        // between two frames at 240 fps. Measured: 8.04 deg and 3.7 cm at the heel strikes (the
-        // landing leg straightens onto its print), so asserted at the measured figure + margin.
-        EXPECT_LT(c.angle, 8.5) << label << " at frame " << c.angle_frame;
-        EXPECT_LT(c.move, 0.04) << label << " at frame " << c.move_frame;
+        // between two frames at 240 fps. Measured: at most 7.8 deg, and 2.3-3.0 cm at the heel
+        // strikes (the landing knee), so the move is asserted at the measured figure + margin.
+        EXPECT_LT(c.angle, 8.0) << label << " at frame " << c.angle_frame;
+        EXPECT_LT(c.move, 0.033) << label << " at frame " << c.move_frame;
       }
       const Secondary s = SecondaryOf(*clip);
       const double stature = body.skeleton.stature;
@@ -170,6 +171,25 @@ TEST(GaitQuality, CheckClipContinuityAndDefaults) {
       }
     }
   }
+}
+
+// the natural walk starts and ends in the standing pose exactly, so it chains with the other
+// motions (the sequence builder refuses joins where a joint jumps)
+TEST(GaitQuality, ChainsInASequence) {
+  const std::vector<SequenceStep> steps = {
+      {"stand-up", {{"chair_height", "0.45"}}, "sequence[0]"},
+      {"walk", {{"style", "natural"}, {"steps", "6"}}, "sequence[1]"},
+      {"turn", {{"angle", "90"}}, "sequence[2]"},
+      {"walk", {{"style", "natural"}, {"steps", "3"}, {"step_length", "0.5"}}, "sequence[3]"},
+      {"squat", {{"hip_height", "0.45"}}, "sequence[4]"},
+  };
+  auto clip = GenerateSequence(test::PresetSkeleton("adult-male"), steps, GenerateOptions{60.0});
+  ASSERT_TRUE(clip.has_value()) << clip.error().message;
+  ASSERT_EQ(clip->motions.size(), 5u);
+  const QualityReport q = CheckClip(*clip);
+  EXPECT_LT(q.max_skate_mm, 1.0);
+  EXPECT_LT(q.max_penetration_mm, 1.0);
+  EXPECT_TRUE(q.rom_violations.empty());
 }
 
 const std::string kWinter = std::string(IMHAP_SOURCE_DIR) + "/tests/data/WinterTableA1.txt";
