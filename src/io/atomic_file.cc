@@ -40,6 +40,7 @@ struct sigaction g_previous[3];
 bool g_chain[3];
 
 extern "C" void RemoveTemporariesAndEnd(int signal) {
+  const int saved_errno = errno;  // (the interrupted code may read errno after a chained handler)
   for (int i = 0; i < kSlots; ++i) {
     if (g_slot_used[i]) ::unlink(g_slot_paths[i]);
   }
@@ -48,6 +49,7 @@ extern "C" void RemoveTemporariesAndEnd(int signal) {
     if (g_chain[k] && g_previous[k].sa_handler != SIG_DFL && g_previous[k].sa_handler != SIG_IGN &&
         (g_previous[k].sa_flags & SA_SIGINFO) == 0) {
       g_previous[k].sa_handler(signal);  // a handler the program had before: it decides
+      errno = saved_errno;
       return;
     }
   }
@@ -267,6 +269,8 @@ Status AtomicFileSet::Commit() {
   for (int slot : slots_) Unregister(slot);
   temporaries_.clear();
   slots_.clear();
+  paths_.clear();
+  targets_.clear();
   return Status::Ok();
 }
 

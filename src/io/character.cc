@@ -363,7 +363,7 @@ std::vector<std::array<int, 3>> FanTriangles(const std::vector<double>& polygon_
   for (double value : polygon_vertex_index) {
     const long long raw = std::llround(value);
     const bool last = raw < 0;
-    const long long index = last ? -raw - 1 : raw;
+    const long long index = last ? -(raw + 1) : raw;  // (cannot overflow, unlike -raw - 1)
     if (index >= 0 && index < vertices) polygon.push_back(int(index));
     if (!last) continue;
     for (std::size_t k = 2; k < polygon.size(); ++k) triangles.push_back({polygon[0], polygon[k - 1], polygon[k]});
@@ -653,7 +653,9 @@ Status FinishColladaRig(const pugi::xml_node& collada, const std::vector<pugi::x
         if (vertex_offset < 0 || !offsets_ok) continue;
         std::vector<int> sizes;
         if (kind == "polylist") {
-          for (double v : AllNumbers(primitive.child("vcount").child_value(), 4 * kMaxMeshVertices)) sizes.push_back(int(v));
+          for (double v : AllNumbers(primitive.child("vcount").child_value(), 4 * kMaxMeshVertices)) {
+            sizes.push_back(v >= 0.0 && v <= 65536.0 ? int(v) : 0);  // (0 ends the list)
+          }
         }
         auto add_polygons = [&](const std::vector<double>& p, const std::vector<int>& polygon_sizes) {
           std::size_t at = 0;
@@ -743,7 +745,7 @@ Status FinishColladaRig(const pugi::xml_node& collada, const std::vector<pugi::x
           if (at + std::size_t(weight_stride) > v.size()) break;
           const long long joint = std::llround(v[at + std::size_t(joint_offset)]);
           const long long w = std::llround(v[at + std::size_t(weight_offset)]);
-          if (joint < 0 || w < 0 || w >= (long long)weight_values.size()) continue;
+          if (joint < 0 || joint > 1'000'000 || w < 0 || w >= (long long)weight_values.size()) continue;
           weights[vertex].push_back({int(joint), weight_values[std::size_t(w)]});
         }
       }

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <set>
 #include <string>
+#include <unordered_map>
 #include <string_view>
 #include <vector>
 
@@ -324,14 +325,15 @@ std::string ExportToCollada(const Export& ex) {
     FloatSource(skin, m.id + "-skin-bind-poses", inverse_binds, n, 16, {{"TRANSFORM", "float4x4"}});
     // the distinct weights, in order of first use
     std::vector<double> weight_values;
+    std::unordered_map<double, std::size_t> index_of_weight;  // (every weight is > 0: no -0 or NaN keys)
     std::string vcount, v, weight_text;
     for (std::size_t i = 0; i < m.weights.size(); ++i) {
       if (i) vcount += ' ';
       vcount += std::to_string(m.weights[i].size());
       for (const VertexWeight& w : m.weights[i]) {
-        std::size_t index = 0;
-        while (index < weight_values.size() && weight_values[index] != w.weight) ++index;
-        if (index == weight_values.size()) weight_values.push_back(w.weight);
+        auto [it, added] = index_of_weight.try_emplace(w.weight, weight_values.size());
+        if (added) weight_values.push_back(w.weight);
+        const std::size_t index = it->second;
         if (!v.empty()) v += ' ';
         v += std::to_string(w.joint) + " " + std::to_string(index);
       }

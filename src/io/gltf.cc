@@ -954,8 +954,11 @@ void ReadSkinnedMeshes(const tinygltf::Model& model, const std::vector<int>& rig
         std::vector<VertexWeight> list;
         for (int c = 0; c < 4; ++c) {
           const double w = (*weights)[4 * v + std::size_t(c)];
-          const std::size_t k = std::size_t((*joint_ids)[4 * v + std::size_t(c)]);
-          if (!(w > 0.0) || !std::isfinite(w) || k >= joints || joint_of[k] < 0) continue;
+          // (a FLOAT joint accessor may hold anything: range-checked before the cast)
+          const double id = (*joint_ids)[4 * v + std::size_t(c)];
+          if (!(w > 0.0) || !std::isfinite(w) || !(id >= 0.0 && id < double(joints))) continue;
+          const std::size_t k = std::size_t(id);
+          if (joint_of[k] < 0) continue;
           sum += w;
           rest += w * (bind_to_rest[k] * p);
           auto it = std::find_if(list.begin(), list.end(), [&](const VertexWeight& x) { return x.joint == joint_of[k]; });

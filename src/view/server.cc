@@ -9,6 +9,7 @@
 #include <atomic>
 #include <charconv>
 #include <chrono>
+#include <limits>
 #include <condition_variable>
 #include <cstdint>
 #include <cmath>
@@ -708,7 +709,9 @@ std::optional<Failure> CheckPlanFrameBudget(const Scene& scene, std::int64_t max
   if (frames <= double(max_frames)) return std::nullopt;
   char way_text[96];
   std::snprintf(way_text, sizeof way_text, " (%.1f m at most %.2f m/s at %g fps)", length, fastest, scene.fps);
-  return Failure{422, "the plan would have at least " + WithThousands(std::int64_t(frames)) + " frames" + way_text +
+  // (a far goal makes `frames` astronomically large: no float-to-integer overflow)
+  const std::int64_t shown = frames >= 9.0e18 ? std::numeric_limits<std::int64_t>::max() : std::int64_t(frames);
+  return Failure{422, "the plan would have at least " + WithThousands(shown) + " frames" + way_text +
                           ", over the budget of " + WithThousands(max_frames) + " frames a request (max_frames)",
                  "fps"};
 }
@@ -2011,8 +2014,13 @@ std::string WebServer::url() const {
 }
 
 void WebServer::Run() {
-  if (impl_->port <= 0 || impl_->stop_requested) return;
+  // running first, then the stop check: a Stop() in between either sees running (and waits for
+  // the listener) or is seen here, so no stop is lost
   impl_->running = true;
+  if (impl_->port <= 0 || impl_->stop_requested) {
+    impl_->running = false;
+    return;
+  }
   if (impl_->server.Start()) impl_->server.listen_after_bind();
   impl_->server.Shutdown();
   impl_->running = false;
@@ -2020,12 +2028,9 @@ void WebServer::Run() {
 
 void WebServer::Stop() {
   impl_->stop_requested = true;
-  if (impl_->running) {
-    // listen_after_bind may not have marked itself running yet
-    for (int i = 0; i < 200 && !impl_->server.is_running() && impl_->running; ++i) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-  }
+  // listen_after_bind may not have marked itself running yet (httplib's stop() is a no-op until
+  // then): wait for it, or for Run to give up, however long a loaded machine takes
+  while (impl_->running && !impl_->server.is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   impl_->server.stop();
 }
 
