@@ -1,6 +1,8 @@
 // Every documented command line, bad inputs included, run through the real imhap binary.
 #include <gtest/gtest.h>
 
+#include "cli/cli_fixture.h"
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -13,38 +15,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code = 0;
-  std::string out, err;
-};
+using Result = imhap::test::CliResult;
+using imhap::test::Slurp;
 
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-class Cli : public ::testing::Test {
+class Cli : public imhap::test::CliFolder {
  protected:
-  void SetUp() override {
-    folder_ = fs::temp_directory_path() /
-              ("imhap_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(folder_);
-    fs::create_directories(folder_);
-  }
-  void TearDown() override { fs::remove_all(folder_); }
-
-  // runs imhap in the test's folder
-  Result Run(const std::string& args) {
-    const std::string command = "cd '" + folder_.string() + "' && '" IMHAP_CLI "' " + args + " > stdout.txt 2> stderr.txt";
-    const int status = std::system(command.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = Slurp(folder_ / "stdout.txt");
-    r.err = Slurp(folder_ / "stderr.txt");
-    return r;
-  }
+  Cli() : CliFolder("imhap_cli_") {}
   bool Exists(const std::string& name) const { return fs::exists(folder_ / name); }
   // only the captured output is in the folder: nothing half-written
   int OutputFiles() const {
@@ -55,7 +31,6 @@ class Cli : public ::testing::Test {
     }
     return n;
   }
-  fs::path folder_;
 };
 
 TEST_F(Cli, BodiesListsThePresets) {

@@ -3,6 +3,8 @@
 // defaults. Run through the real imhap binary.
 #include <gtest/gtest.h>
 
+#include "cli/cli_fixture.h"
+
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -26,17 +28,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code = 0;
-  std::string out, err;
-};
-
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using Result = imhap::test::CliResult;
+using imhap::test::Slurp;
 
 // FNV-1a, to pin a file's bytes
 std::uint64_t Fnv(const std::string& bytes) {
@@ -45,25 +38,9 @@ std::uint64_t Fnv(const std::string& bytes) {
   return h;
 }
 
-class CliHardening : public ::testing::Test {
+class CliHardening : public imhap::test::CliFolder {
  protected:
-  void SetUp() override {
-    folder_ = fs::temp_directory_path() /
-              ("imhap_cli_hard_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(folder_);
-    fs::create_directories(folder_);
-  }
-  void TearDown() override { fs::remove_all(folder_); }
-
-  Result Run(const std::string& args) {
-    const std::string command = "cd '" + folder_.string() + "' && '" IMHAP_CLI "' " + args + " > stdout.txt 2> stderr.txt";
-    const int status = std::system(command.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = Slurp(folder_ / "stdout.txt");
-    r.err = Slurp(folder_ / "stderr.txt");
-    return r;
-  }
+  CliHardening() : CliFolder("imhap_cli_hard_") {}
   void Write(const std::string& name, const std::string& text) { std::ofstream(folder_ / name, std::ios::binary) << text; }
   std::string Read(const std::string& name) { return Slurp(folder_ / name); }
   bool Exists(const std::string& name) const { return fs::exists(fs::symlink_status(folder_ / name)); }
@@ -75,7 +52,6 @@ class CliHardening : public ::testing::Test {
     }
     return n;
   }
-  fs::path folder_;
 };
 
 // --- item 11: the frame budget and the clip budget ----------------------------------------------

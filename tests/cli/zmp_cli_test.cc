@@ -1,6 +1,8 @@
 // imhap check's dynamic balance and imhap render --norms, through the real binary.
 #include <gtest/gtest.h>
 
+#include "cli/cli_fixture.h"
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -12,37 +14,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code = 0;
-  std::string out, err;
-};
+using Result = imhap::test::CliResult;
+using imhap::test::Slurp;
 
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-class ZmpCli : public ::testing::Test {
+class ZmpCli : public imhap::test::CliFolder {
  protected:
-  void SetUp() override {
-    folder_ = fs::temp_directory_path() /
-              ("imhap_zmp_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(folder_);
-    fs::create_directories(folder_);
-  }
-  void TearDown() override { fs::remove_all(folder_); }
-  Result Run(const std::string& args) {
-    const std::string command = "cd '" + folder_.string() + "' && '" IMHAP_CLI "' " + args + " > stdout.txt 2> stderr.txt";
-    const int status = std::system(command.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = Slurp(folder_ / "stdout.txt");
-    r.err = Slurp(folder_ / "stderr.txt");
-    return r;
-  }
-  fs::path folder_;
+  ZmpCli() : CliFolder("imhap_zmp_cli_") {}
 };
 
 const std::string kNorms = std::string(IMHAP_SOURCE_DIR) + "/data/norms/winter_walk.json";
